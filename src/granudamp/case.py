@@ -283,7 +283,12 @@ def _parse_value(text: str):
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
-    """Apply ``dotted.key=value`` strings (values parsed as TOML, else strings)."""
+    """Apply ``dotted.key=value`` strings (values parsed as TOML, else strings).
+
+    An empty value (``dotted.key=``) removes the key, so that another key of
+    an exclusive group can be given instead (e.g. ``filling.count=`` with
+    ``filling.fill_ratio=0.3``).
+    """
     for item in overrides or []:
         if "=" not in item:
             raise CaseError(f"--set {item}: expected dotted.key=value")
@@ -294,7 +299,10 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
             if not isinstance(node.get(p, {}), dict):
                 raise CaseError(f"{key}: {p} is not a section")
             node = node.setdefault(p, {})
-        node[parts[-1]] = _parse_value(value.strip())
+        if value.strip() == "":
+            node.pop(parts[-1], None)
+        else:
+            node[parts[-1]] = _parse_value(value.strip())
     return data
 
 

@@ -71,29 +71,68 @@ def _project(x, radius, cavity, prim_type, prim_data, cav_start, nb_start, nb_j,
     return worst
 
 
-def _rsa(cav: Cavity, radii: np.ndarray, rng: np.random.Generator, clearance: float,
-         attempts: int = 200) -> tuple[np.ndarray, np.ndarray]:
-    """Random sequential addition; returns positions (n, 3) and a placed mask."""
-    n = radii.size
+@njit(cache=True)
+def _rsa(lo, hi, radii, ptype, pdata, seed, attempts, clearance):
+    """Random sequential addition in one cavity, compiled, with a cell grid.
+
+    Spheres are tried in the given order; each gets ``attempts`` uniform
+    candidates in the bounding box ``lo..hi`` and keeps the first that clears
+    the walls and the spheres already placed by ``clearance``.
+
+    Returns
+    -------
+    pos : ndarray (n, 3)
+    placed : ndarray (n,) bool
+    """
+    np.random.seed(seed)
+    n = radii.shape[0]
+    rmax = radii.max()
+    cell = 2.0 * rmax + clearance
+    dims = np.empty(3, np.int64)
+    for d in range(3):
+        dims[d] = max(1, int((hi[d] - lo[d]) / cell) + 1)
+    head = -np.ones(dims[0] * dims[1] * dims[2], np.int64)
+    nxt = -np.ones(n, np.int64)
     pos = np.zeros((n, 3))
-    placed = np.zeros(n, bool)
-    count = 0
-    for i in np.argsort(-radii, kind="stable"):  # large spheres first
+    placed = np.zeros(n, np.bool_)
+    p = np.empty(3)
+    for i in range(n):
         r = radii[i] + clearance
-        for _ in range(attempts):
-            cand = rng.uniform(cav.lo + r, cav.hi - r, size=(64, 3)) if np.all(cav.hi - cav.lo > 2 * r) \
-                else rng.uniform(cav.lo, cav.hi, size=(64, 3))
-            ok = cav.clearance(cand) >= r
-            if count and ok.any():
-                d = np.linalg.norm(cand[ok, None, :] - pos[None, placed, :], axis=2)
-                free = np.all(d >= radii[placed][None, :] + r, axis=1)
-                idx = np.flatnonzero(ok)[free]
-            else:
-                idx = np.flatnonzero(ok)
-            if idx.size:
-                pos[i] = cand[idx[0]]
+        for _a in range(attempts):
+            for d in range(3):
+                span = hi[d] - lo[d] - 2.0 * r
+                p[d] = lo[d] + r + (np.random.random() * span if span > 0.0 else 0.5 * span)
+            ok = True
+            for kk in range(ptype.shape[0]):
+                delta, _x, _y, _z = wall_contact(ptype[kk], pdata[kk], p[0], p[1], p[2], r)
+                if delta > 0.0:
+                    ok = False
+                    break
+            if not ok:
+                continue
+            c0 = min(int((p[0] - lo[0]) / cell), dims[0] - 1)
+            c1 = min(int((p[1] - lo[1]) / cell), dims[1] - 1)
+            c2 = min(int((p[2] - lo[2]) / cell), dims[2] - 1)
+            for a0 in range(max(c0 - 1, 0), min(c0 + 2, dims[0])):
+                for a1 in range(max(c1 - 1, 0), min(c1 + 2, dims[1])):
+                    for a2 in range(max(c2 - 1, 0), min(c2 + 2, dims[2])):
+                        j = head[(a0 * dims[1] + a1) * dims[2] + a2]
+                        while j >= 0 and ok:
+                            dx = p[0] - pos[j, 0]
+                            dy = p[1] - pos[j, 1]
+                            dz = p[2] - pos[j, 2]
+                            cut = r + radii[j]
+                            if dx * dx + dy * dy + dz * dz < cut * cut:
+                                ok = False
+                            j = nxt[j]
+            if ok:
+                pos[i, 0] = p[0]
+                pos[i, 1] = p[1]
+                pos[i, 2] = p[2]
                 placed[i] = True
-                count += 1
+                c = (c0 * dims[1] + c1) * dims[2] + c2
+                nxt[i] = head[c]
+                head[c] = i
                 break
     return pos, placed
 
@@ -139,19 +178,26 @@ def place(container: Container, radii: np.ndarray, cavity_of: np.ndarray, layout
         if layout == "grid":
             pos[sel] = _grid(cav, r, sel.size, grid_counts, grid_gap_m)
             continue
-        p, ok = _rsa(cav, r, rng, clearance=1e-3 * float(r.min()))
+        ptype = prim_type[cav_start[k]:cav_start[k + 1]]
+        pdata = prim_data[cav_start[k]:cav_start[k + 1]]
+        order = np.argsort(-r, kind="stable")  # large spheres first
+        p_sorted, ok_sorted = _rsa(cav.lo, cav.hi, r[order], ptype, pdata,
+                                   int(rng.integers(2 ** 31)), 2000, 1e-3 * float(r.min()))
+        p = np.empty_like(p_sorted)
+        ok = np.empty_like(ok_sorted)
+        p[order] = p_sorted
+        ok[order] = ok_sorted
         if not ok.all():
             # jammed: drop the rest anywhere clear of the walls, then relax
-            missing = np.flatnonzero(~ok)
-            for i in missing:
+            for i in np.flatnonzero(~ok):
                 for _ in range(1000):
                     c = rng.uniform(cav.lo, cav.hi, size=(64, 3))
                     good = np.flatnonzero(cav.clearance(c) >= r[i])
                     if good.size:
                         p[i] = c[good[0]]
                         break
-            p = _relax(p, r, np.zeros(sel.size, np.int64), prim_type[cav_start[k]:cav_start[k + 1]],
-                       prim_data[cav_start[k]:cav_start[k + 1]], ok.sum(), container.kind, k)
+            p = _relax(p, r, np.zeros(sel.size, np.int64), ptype, pdata, int(ok.sum()),
+                       container.kind, k)
         pos[sel] = p
     return pos
 

@@ -330,6 +330,8 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
         Index of the sphere that failed, or -1.
     rebuilds : int
         Number of Verlet-list rebuilds.
+    step : int
+        Global step reached (where the failure was found, on failure).
     """
     n = x.shape[0]
     half = 0.5 * dt
@@ -360,6 +362,12 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
                 dd = e0 * e0 + e1 * e1 + e2 * e2
                 if dd > maxd2:
                     maxd2 = dd
+                elif not dd <= maxd2:  # NaN
+                    return nb_start, nb_j, nb_xi, win, STATUS_NAN, i, rebuilds, step
+            if maxd2 > 1e300:
+                for i in range(n):
+                    if not (abs(x[i, 0]) + abs(x[i, 1]) + abs(x[i, 2]) < 1e300):
+                        return nb_start, nb_j, nb_xi, win, STATUS_NAN, i, rebuilds, step
             step += 1
             t = step * dt
             Y0, Y1, Y2, U0, U1, U2 = container_translation(mtype, mpar, tab_t, tab_x, tab_v, t)
@@ -418,7 +426,7 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
         for i in range(n):
             if not (math.isfinite(x[i, 0]) and math.isfinite(x[i, 1]) and math.isfinite(x[i, 2])
                     and math.isfinite(v[i, 0]) and math.isfinite(v[i, 1]) and math.isfinite(v[i, 2])):
-                return nb_start, nb_j, nb_xi, win + 1, STATUS_NAN, i, rebuilds
+                return nb_start, nb_j, nb_xi, win + 1, STATUS_NAN, i, rebuilds, step
             py = x[i, 1] - Z1
             pz = x[i, 2] - Z2
             ly = ct * py + st * pz
@@ -428,5 +436,5 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
                 delta, _a, _b, _c = wall_contact(prim_type[kk], prim_data[kk], x[i, 0] - Z0, ly, lz,
                                                  radius[i])
                 if delta > radius[i]:
-                    return nb_start, nb_j, nb_xi, win + 1, STATUS_ESCAPED, i, rebuilds
-    return nb_start, nb_j, nb_xi, n_windows, STATUS_OK, -1, rebuilds
+                    return nb_start, nb_j, nb_xi, win + 1, STATUS_ESCAPED, i, rebuilds, step
+    return nb_start, nb_j, nb_xi, n_windows, STATUS_OK, -1, rebuilds, step

@@ -227,7 +227,7 @@ def advance(model: DamperModel, state: State, n_windows: int, steps_per_window: 
                       rot, model.dt_s, state.step if moving else 0, n_windows, steps_per_window,
                       model.skin_m, state.ledger_J, out_ledger, out_state, out_disp, out_vel,
                       out_force)
-    state.nb_start, state.nb_j, state.nb_xi, done, status, bad, _rebuilds = res
+    state.nb_start, state.nb_j, state.nb_xi, done, status, bad, _rebuilds, at_step = res
     t0 = state.step if moving else 0
     times = (t0 + steps_per_window * np.arange(1, done + 1)) * model.dt_s
     if moving:
@@ -235,10 +235,10 @@ def advance(model: DamperModel, state: State, n_windows: int, steps_per_window: 
     samples = Samples(times, out_ledger[:done], out_state[:done], out_disp[:done], out_vel[:done],
                       out_force[:done])
     if status != 0:
-        t_fail = times[-1] if done else 0.0
+        t_fail = at_step * model.dt_s
+        phase = "" if moving else " while settling"
         what = "a non-finite position or velocity" if status == 1 else "its centre outside the container"
         raise SimulationError(
-            f"simulation blew up near step {t0 + done * steps_per_window} (t = {t_fail:.6g} s): "
-            f"sphere {bad} has {what}; try a smaller dt", t0 + done * steps_per_window, t_fail,
-            int(bad), samples)
+            f"simulation blew up at step {at_step} (t = {t_fail:.6g} s{phase}): sphere {bad} has "
+            f"{what}; try a smaller dt", int(at_step), t_fail, int(bad), samples)
     return samples

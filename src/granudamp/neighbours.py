@@ -66,6 +66,8 @@ def build_pairs(x, radius, cavity, skin, old_start, old_j, old_xi):
         none) and its contact-history rows (m_old, ncol); the new rows have
         the same number of columns.
 
+    Positions must be finite (the integrator checks before it calls).
+
     Returns
     -------
     nb_start : ndarray (n + 1,) int64
@@ -101,9 +103,9 @@ def build_pairs(x, radius, cavity, skin, old_start, old_j, old_xi):
     cid = np.empty(n, np.int64)
     count = np.zeros(ncell + 1, np.int64)
     for i in range(n):
-        cx = min(int((x[i, 0] - lo[0]) / cell), dims[0] - 1)
-        cy = min(int((x[i, 1] - lo[1]) / cell), dims[1] - 1)
-        cz = min(int((x[i, 2] - lo[2]) / cell), dims[2] - 1)
+        cx = max(0, min(int((x[i, 0] - lo[0]) / cell), dims[0] - 1))
+        cy = max(0, min(int((x[i, 1] - lo[1]) / cell), dims[1] - 1))
+        cz = max(0, min(int((x[i, 2] - lo[2]) / cell), dims[2] - 1))
         c = (cx * dims[1] + cy) * dims[2] + cz
         cid[i] = c
         count[c + 1] += 1

@@ -1,0 +1,121 @@
+"""Single contacts against exact answers: restitution, Hertz duration, energy."""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import STEEL, make_model, make_state
+
+from granudamp.contact import HERTZ, LINEAR
+from granudamp.containers import Box
+from granudamp.ledger import L_WORK_IN, S_ELASTIC
+from granudamp.materials import effective_modulus, hertz_contact_time
+from granudamp.model import advance
+
+R = 0.01
+V = 1.0
+KN = 2.0e6  # linear stiffness, N/m
+
+
+def _head_on_pair(e, model_id):
+    # Given two equal spheres approaching head-on in free space (box far away)
+    m = make_model([R, R], Box(size_m=(1.0, 1.0, 1.0)), restitution=e, model=model_id, kn=KN)
+    st = make_state(m, [[-R - 1e-6, 0, 0], [R + 1e-6, 0, 0]], [[V, 0, 0], [-V, 0, 0]])
+    # When they collide and separate
+    advance(m, st, 40, 200, moving=False)
+    # Then the relative speed is reduced by e
+    return (st.v_m_s[1, 0] - st.v_m_s[0, 0]) / (2 * V), st
+
+
+def _head_on_wall(e, model_id):
+    # Given a sphere moving towards the floor of a box, no gravity
+    m = make_model([R], Box(size_m=(0.2, 0.2, 0.2)), restitution=e, model=model_id, kn=KN)
+    st = make_state(m, [[0, 0, -0.1 + R + 1e-6]], [[0, 0, -V]])
+    advance(m, st, 40, 200, moving=False)
+    return st.v_m_s[0, 2] / V, st
+
+
+@pytest.mark.parametrize("model_id", [HERTZ, LINEAR])
+@pytest.mark.parametrize("e", [0.2, 0.5, 0.9])
+def test_head_on_restitution_sphere_sphere(e, model_id):
+    got, st = _head_on_pair(e, model_id)
+    assert got == pytest.approx(e, rel=0.02)
+    # momentum is conserved in a pair impact
+    assert st.v_m_s[:, 0].sum() == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("model_id", [HERTZ, LINEAR])
+@pytest.mark.parametrize("e", [0.2, 0.5, 0.9])
+def test_head_on_restitution_sphere_wall(e, model_id):
+    got, st = _head_on_wall(e, model_id)
+    assert got == pytest.approx(e, rel=0.02)
+    # the ledger books exactly the kinetic energy lost
+    m = 7850 * 4 / 3 * math.pi * R ** 3
+    lost = 0.5 * m * V ** 2 * (1 - got ** 2)
+    assert st.ledger_J[:L_WORK_IN].sum() == pytest.approx(lost, rel=1e-4)
+
+
+def test_no_tension_clips_and_raises_restitution():
+    # validation-anchors.md: the clipped force gives a higher e than the target
+    m = make_model([R], restitution=0.2, no_tension=True)
+    st = make_state(m, [[0, 0, -0.1 + R + 1e-6]], [[0, 0, -V]])
+    advance(m, st, 40, 200, moving=False)
+    assert st.v_m_s[0, 2] / V == pytest.approx(0.325, abs=0.01)
+
+
+def _contact_duration(m, st, steps=6000):
+    s = advance(m, st, steps, 1, moving=False)
+    return np.count_nonzero(s.state_J[:, S_ELASTIC] > 0) * m.dt_s
+
+
+def test_hertz_contact_duration_sphere_wall():
+    m = make_model([R], restitution=1.0, dt_fraction=0.01)
+    st = make_state(m, [[0, 0, -0.1 + R + 1e-9]], [[0, 0, -V]])
+    mass = m.mass_kg[0]
+    tc = hertz_contact_time(mass, R, effective_modulus(STEEL, STEEL), V)
+    assert _contact_duration(m, st) == pytest.approx(tc, rel=0.02)
+
+
+def test_hertz_contact_duration_sphere_sphere():
+    m = make_model([R, R], Box(size_m=(1.0, 1.0, 1.0)), restitution=1.0, dt_fraction=0.01)
+    st = make_state(m, [[-R - 1e-9, 0, 0], [R + 1e-9, 0, 0]], [[V, 0, 0], [-V, 0, 0]])
+    mass = m.mass_kg[0]
+    tc = hertz_contact_time(mass / 2, R / 2, effective_modulus(STEEL, STEEL), 2 * V)
+    assert _contact_duration(m, st) == pytest.approx(tc, rel=0.02)
+
+
+def test_linear_contact_duration_is_half_period():
+    m = make_model([R], restitution=1.0, model=LINEAR, kn=KN)
+    st = make_state(m, [[0, 0, -0.1 + R + 1e-9]], [[0, 0, -V]])
+    tc = math.pi * math.sqrt(m.mass_kg[0] / KN)
+    assert _contact_duration(m, st, 20000) == pytest.approx(tc, rel=0.02)
+
+
+def test_elastic_frictionless_gas_conserves_energy():
+    # Given 60 spheres with random velocities in a closed box, e = 1, mu = 0, no gravity
+    rng = np.random.default_rng(3)
+    n = 60
+    grid = np.array(np.meshgrid(*[np.arange(4)] * 3)).reshape(3, -1).T[:n]
+    x = (grid - 1.5) * 0.03
+    m = make_model(np.full(n, R), Box(size_m=(0.15, 0.15, 0.15)), restitution=1.0, dt_fraction=0.1)
+    st = make_state(m, x, rng.normal(0, 1.0, (n, 3)))
+    e0 = 0.5 * np.sum(m.mass_kg[:, None] * st.v_m_s ** 2)
+    # When they collide many times
+    s = advance(m, st, 50, 400, moving=False)
+    total = s.state_J.sum(axis=1)
+    # Then the total energy stays within 0.5 % and nothing is booked as dissipated
+    assert np.max(np.abs(total - e0)) / e0 < 0.005
+    assert abs(s.ledger_J[-1, :L_WORK_IN].sum()) / e0 < 0.005
+
+
+def test_frictional_spinning_impact_books_no_energy_gain():
+    # Given a spinning sphere hitting a wall obliquely with friction and damping
+    for spin in (0.0, 30.0, 70.0, -70.0):
+        m = make_model([R], restitution=0.5, friction=0.3, rolling=0.05, dt_fraction=0.1)
+        st = make_state(m, [[0.1 - R - 1e-7, 0, 0]], [[V, 0, 0.3]], [[0, spin, 0]])
+        k0 = 0.5 * m.mass_kg[0] * (V ** 2 + 0.09) + 0.5 * m.inertia_kg_m2[0] * spin ** 2
+        s = advance(m, st, 20, 200, moving=False)
+        # Then the kinetic energy lost equals the energy booked, and each mechanism is >= 0
+        booked = s.ledger_J[-1, :L_WORK_IN]
+        assert k0 - s.state_J[-1].sum() == pytest.approx(booked.sum(), rel=1e-3)
+        assert np.all(booked >= -1e-9 * k0)

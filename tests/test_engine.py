@@ -1,0 +1,120 @@
+"""Whole runs: ledger closure, reproducibility, counting, embedded cases."""
+
+import math
+
+import numpy as np
+import pytest
+
+import granudamp
+from granudamp.case import embedded_cases
+from granudamp.engine import build
+from granudamp.materials import rayleigh_time_step
+from granudamp.model import State, advance
+
+FAST = ["motion.frequency_hz=10", "motion.amplitude_m=0.01", "simulation.warmup_cycles=1",
+        "simulation.counted_cycles=2", "filling.settle_min_s=0.02", "filling.settle_max_s=0.05"]
+
+SUMMARY_KEYS = {"case", "n_particles", "particle_mass_kg", "fill_ratio", "dt_s", "steps",
+                "simulated_s", "wall_s", "particle_steps_per_s", "cycles_counted",
+                "energy_per_cycle_J", "energy_per_cycle_std_J", "dissipated_by_mechanism_J",
+                "dissipated_by_pair_J", "collision_share", "efficiency", "energy_balance_residual"}
+
+
+@pytest.fixture(scope="module")
+def ft_fast():
+    return granudamp.simulate(granudamp.load_case("floor_tile", FAST))
+
+
+def test_summary_has_documented_keys(ft_fast):
+    s = ft_fast.summary
+    assert SUMMARY_KEYS <= set(s)
+    assert set(s["dissipated_by_mechanism_J"]) == {"normal_damping", "tangential_damping",
+                                                   "friction", "rolling"}
+    assert set(s["dissipated_by_pair_J"]) == {"particle_particle", "particle_wall"}
+    assert s["n_particles"] == 100 and s["cycles_counted"] == 2
+    assert s["particle_mass_kg"] == pytest.approx(100 * 7850 * 4 / 3 * math.pi * 1e-6)
+
+
+def test_energy_balance_closes_on_a_short_damper_run(ft_fast):
+    s = ft_fast.summary
+    assert s["energy_per_cycle_J"] > 0
+    assert s["energy_balance_residual"] < 0.01
+    # the mechanism and pair splits each add up to the total
+    total = s["energy_per_cycle_J"]
+    assert sum(s["dissipated_by_mechanism_J"].values()) == pytest.approx(total, rel=1e-9)
+    assert sum(s["dissipated_by_pair_J"].values()) == pytest.approx(total, rel=1e-9)
+    # every mechanism dissipates (none creates energy)
+    assert all(v >= 0 for v in s["dissipated_by_mechanism_J"].values())
+
+
+def test_time_step_is_a_fifth_of_rayleigh_and_whole_samples(ft_fast):
+    s = ft_fast.summary
+    steel = granudamp.engine.material_of(granudamp.load_case("FT").particles.material)
+    t_r = rayleigh_time_step(0.01, steel)
+    assert s["dt_s"] <= 0.2 * t_r and s["dt_s"] > 0.199 * t_r
+    steps_per_cycle = (1 / 10) / s["dt_s"]
+    assert steps_per_cycle == pytest.approx(round(steps_per_cycle), abs=1e-6)
+    assert round(steps_per_cycle) % 200 == 0
+
+
+def test_same_case_and_seed_give_the_same_numbers(ft_fast):
+    case = granudamp.load_case("ring_cable", ["simulation.warmup_cycles=0", "simulation.counted_cycles=1",
+                                              "motion.frequency_hz=20", "filling.settle_max_s=0.02",
+                                              "filling.settle_min_s=0.02"])
+    a = granudamp.simulate(case)
+    b = granudamp.simulate(case)
+    assert a.summary["energy_per_cycle_J"] == b.summary["energy_per_cycle_J"]
+    assert np.array_equal(a.samples.ledger_J, b.samples.ledger_J)
+    c = granudamp.simulate(granudamp.load_case("ring_cable", ["simulation.warmup_cycles=0",
+                                                             "simulation.counted_cycles=1",
+                                                             "motion.frequency_hz=20",
+                                                             "filling.settle_max_s=0.02",
+                                                             "filling.settle_min_s=0.02",
+                                                             "filling.seed=2"]))
+    assert c.summary["energy_per_cycle_J"] != a.summary["energy_per_cycle_J"]
+
+
+@pytest.mark.parametrize("name", sorted(embedded_cases()))
+def test_every_embedded_case_runs_a_few_steps(name):
+    b = build(granudamp.load_case(name))
+    st = State.initial(b.model, b.positions_m)
+    s = advance(b.model, st, 3, 20, moving=True)
+    assert np.all(np.isfinite(s.ledger_J)) and st.step == 60
+    assert b.fill_ratio > 0
+
+
+def test_counts_from_mass_ratio_and_fill_rate():
+    assert build(granudamp.load_case("shaft")).model.n == 290   # 5 % of 9.6 kg (seed 004)
+    assert build(granudamp.load_case("pipe_clamp")).model.n == 1218  # 60 % of 2030 (seed 003)
+    rc = build(granudamp.load_case("RC", ["filling.count=", "filling.fill_ratio=0.147"]))
+    assert rc.model.n == 40 and rc.fill_ratio == pytest.approx(0.147, abs=0.001)
+
+
+def test_polydisperse_radii():
+    b = build(granudamp.load_case("RC", ["particles.radius_m=", "filling.count=",
+                                         "particles.radii_m=[0.015, 0.02]", "particles.counts=[30, 20]"]))
+    assert sorted(set(b.model.radius_m)) == [0.015, 0.02] and b.model.n == 50
+    d = build(granudamp.load_case("PP", ["particles.radius_m=",
+                                         "particles.distribution={kind='normal', mean_radius_m=0.001, "
+                                         "std_radius_m=0.0001, min_radius_m=0.0008, max_radius_m=0.0012}"]))
+    r = d.model.radius_m
+    assert r.min() >= 0.0008 and r.max() <= 0.0012 and abs(r.mean() - 0.001) < 2e-5
+    # the time step follows the smallest sphere
+    assert d.model.dt_s < build(granudamp.load_case("PP")).model.dt_s
+
+
+def test_recorded_acceleration_equals_harmonic_motion(tmp_path):
+    # Given the acceleration record of x = A sin(w t) along z, sampled at 20 kHz
+    a, f = 0.002, 50.0
+    t = np.arange(0, 0.1 + 1e-12, 5e-5)
+    acc = -a * (2 * math.pi * f) ** 2 * np.sin(2 * math.pi * f * t)
+    csv = tmp_path / "shake.csv"
+    np.savetxt(csv, np.c_[t, acc], delimiter=",", header="time_s,acceleration_m_s2", comments="")
+    common = ["simulation.warmup_cycles=1", "simulation.counted_cycles=2", "filling.settle_max_s=0.02",
+              "filling.cavities=[2]", "filling.fill_rate=", "filling.full_count=", "filling.count=60"]
+    h = granudamp.simulate(granudamp.load_case("PP", common))
+    r = granudamp.simulate(granudamp.load_case("PP", common + [
+        "motion.type='recorded'", f"motion.recorded_csv='{csv}'", "motion.cycle_s=0.02"]))
+    # Then the container moves the same way and the energy per cycle agrees
+    assert np.max(np.abs(r.samples.container_displacement_m - h.samples.container_displacement_m)) < 2e-5
+    assert r.summary["energy_per_cycle_J"] == pytest.approx(h.summary["energy_per_cycle_J"], rel=0.05)
