@@ -8,7 +8,7 @@ from conftest import STEEL, make_model, make_state
 
 from granudamp.contact import HERTZ, LINEAR
 from granudamp.containers import Box
-from granudamp.ledger import L_WORK_IN, S_ELASTIC
+from granudamp.ledger import L_ROLLING_PW, L_WORK_IN, S_ELASTIC
 from granudamp.materials import effective_modulus, hertz_contact_time
 from granudamp.model import advance
 
@@ -119,3 +119,24 @@ def test_frictional_spinning_impact_books_no_energy_gain():
         booked = s.ledger_J[-1, :L_WORK_IN]
         assert k0 - s.state_J[-1].sum() == pytest.approx(booked.sum(), rel=1e-3)
         assert np.all(booked >= -1e-9 * k0)
+
+
+def test_rolling_resistance_stops_a_ball_without_chatter():
+    # Given a ball rolling without slip on a floor, rolling friction mu_r = 0.05
+    mur, v0 = 0.05, 0.1
+    m = make_model([R], restitution=0.5, friction=0.5, rolling=mur, dt_fraction=0.2,
+                   gravity=(0, 0, -9.81))
+    mass = m.mass_kg[0]
+    delta = (mass * 9.81 / (4 / 3 * effective_modulus(STEEL, STEEL) * math.sqrt(R))) ** (2 / 3)
+    st = make_state(m, [[-0.05, 0, -0.1 + R - delta]], [[v0, 0, 0]], [[0, v0 / R, 0]])
+    x0 = st.x_m[0, 0]
+    # When it rolls until it stops (theory: deceleration 5/7 mu_r g, stop after v0 / a)
+    a = 5 / 7 * mur * 9.81
+    t_stop = v0 / a
+    s = advance(m, st, 200, int(round(1.5 * t_stop / 200 / m.dt_s)), moving=False)
+    # Then it stops at v0^2 / 2a, its spin stays at zero afterwards, and rolling took the energy
+    assert st.x_m[0, 0] - x0 == pytest.approx(v0 ** 2 / (2 * a), rel=0.02)
+    assert np.abs(st.w_rad_s[0]).max() < 1e-6
+    assert np.linalg.norm(st.v_m_s[0]) < 1e-6
+    k0 = 0.5 * mass * v0 ** 2 * 1.4
+    assert s.ledger_J[-1, L_ROLLING_PW] == pytest.approx(k0, rel=0.01)
