@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import STEEL, make_model, make_state
 
-from granudamp.contact import HERTZ, LINEAR
+from granudamp.contact import HERTZ, LINEAR, PAR_DAMP_SCALE
 from granudamp.containers import Box
 from granudamp.ledger import L_ROLLING_PW, L_WORK_IN, S_ELASTIC
 from granudamp.materials import effective_modulus, hertz_contact_time
@@ -140,3 +140,22 @@ def test_rolling_resistance_stops_a_ball_without_chatter():
     assert np.linalg.norm(st.v_m_s[0]) < 1e-6
     k0 = 0.5 * mass * v0 ** 2 * 1.4
     assert s.ledger_J[-1, L_ROLLING_PW] == pytest.approx(k0, rel=0.01)
+
+
+def test_exact_impact_solution_matches_anchor_table_and_kernel():
+    from granudamp.restitution import no_tension_damping_scale, obtained_restitution
+    # validation-anchors.md: EDEM damping with the force clipped at zero
+    table = {0.02: 0.185, 0.1: 0.253, 0.2: 0.325, 0.3: 0.397, 0.5: 0.550, 0.7: 0.718, 0.9: 0.902}
+    for e, clipped in table.items():
+        assert obtained_restitution(HERTZ, e, False) == pytest.approx(e, abs=1e-6)
+        assert obtained_restitution(HERTZ, e, True) == pytest.approx(clipped, abs=6e-4)
+    # the calibrated dashpot restores the target, in the exact solution and in the kernel
+    for model_id in (HERTZ, LINEAR):
+        for e in (0.05, 0.2, 0.6):
+            s = no_tension_damping_scale(model_id, e)
+            assert obtained_restitution(model_id, e, True, s) == pytest.approx(e, rel=1e-6)
+            m = make_model([R], restitution=e, no_tension=True, model=model_id, kn=KN)
+            m.pw_par[PAR_DAMP_SCALE] = s
+            st = make_state(m, [[0, 0, -0.1 + R + 1e-6]], [[0, 0, -V]])
+            advance(m, st, 40, 200, moving=False)
+            assert st.v_m_s[0, 2] / V == pytest.approx(e, rel=0.01)

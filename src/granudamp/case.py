@@ -141,6 +141,7 @@ class ContactSpec(_Strict):
 
     normal_model: Literal["hertz_mindlin", "linear"] = "hertz_mindlin"
     no_tension: bool = False
+    no_tension_calibration: bool = True
     normal_stiffness_n_m: float | None = Field(default=None, gt=0)
     tangential_stiffness_ratio: float = Field(default=2.0 / 7.0, gt=0)
     particle_particle: PairSpec

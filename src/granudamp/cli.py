@@ -38,6 +38,13 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="print only the final summary table")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     sub.add_parser("cases", help="list the embedded cases")
+    v = sub.add_parser("validate", help="run the verification suite")
+    v.add_argument("--quick", action="store_true", help="contact-level problems and three quick dampers")
+    v.add_argument("--peers", action="store_true", help="also run LIGGGHTS and YADE on the reference cases")
+    v.add_argument("--peers-dir", type=Path, default=None,
+                   help="the peers' harness (default: peers/ of the checkout, else ../shared/peers)")
+    v.add_argument("--out", type=Path, default=Path("validation"), help="report folder (default validation/)")
+    v.add_argument("--json", action="store_true", help="print validation.json to stdout instead of the table")
     return p
 
 
@@ -139,6 +146,42 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_validate(args) -> int:
+    import json
+
+    from rich.console import Console
+    from rich.table import Table
+
+    from . import validate
+
+    console = Console(stderr=args.json)
+    say = (lambda msg: console.print(f"[dim]done: {msg}[/dim]")) if not args.json else None
+    problems = validate.suite(quick=args.quick, progress=say)
+    extra = ""
+    if args.peers:
+        from . import peers
+        try:
+            extra = peers.compare(args.peers_dir, args.out.parent / f".{args.out.name}.peers", say)
+        except peers.PeerError as exc:
+            return _fail(str(exc))
+    validate.write_report(problems, args.out, extra)
+    data = validate.as_json(problems)
+    if args.json:
+        print(json.dumps(data, indent=2))
+    else:
+        t = Table(title="granudamp validate" + (" --quick" if args.quick else ""))
+        for col in ("problem", "quantity", "expected", "obtained", "error", "tolerance", "result"):
+            t.add_column(col, justify="right" if col in ("expected", "obtained", "error", "tolerance") else "left")
+        style = {"pass": "green", "FAIL": "bold red", "info": "dim", "skipped": "yellow"}
+        for row in validate.table_rows(problems):
+            t.add_row(*row[:-1], f"[{style[row[-1]]}]{row[-1]}[/]")
+        console.print(t)
+        if extra:
+            console.print(extra)
+        console.print(f"{data['n_checks']} checks, {data['n_failed']} failed; report in {args.out}/")
+    return 0 if data["passed"] else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``granudamp`` command."""
     args = _parser().parse_args(argv)
@@ -151,6 +194,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_cases()
         if args.command == "run":
             return _cmd_run(args)
+        if args.command == "validate":
+            return _cmd_validate(args)
     except KeyboardInterrupt:
         return _fail("interrupted", 130)
     _parser().print_help()

@@ -33,6 +33,7 @@ from .ledger import (L_WORK_IN, MECHANISMS, N_LEDGER, N_STATE, S_ELASTIC, S_GRAV
 from .materials import (Material, effective_modulus, effective_shear_modulus,
                         rayleigh_time_step)
 from .model import DamperModel, Motion, Samples, SimulationError, State, advance
+from .restitution import no_tension_damping_scale
 from .result import Result, Snapshot
 
 
@@ -208,12 +209,17 @@ def build(case: Case) -> Built:
     kn = c.normal_stiffness_n_m or 0.0
     pp = c.particle_particle
     pw = c.particle_wall
+    calibrate = c.no_tension and c.no_tension_calibration
+
+    def scale(e):  # no-tension runs get the dashpot that restores the target e
+        return no_tension_damping_scale(model_id, e) if calibrate else 1.0
+
     pp_par = pair_parameters(effective_modulus(pm, pm), effective_shear_modulus(pm, pm),
                              pp.restitution, pp.friction, pp.rolling_friction, kn,
-                             c.tangential_stiffness_ratio)
+                             c.tangential_stiffness_ratio, scale(pp.restitution))
     pw_par = pair_parameters(effective_modulus(pm, wm), effective_shear_modulus(pm, wm),
                              pw.restitution, pw.friction, pw.rolling_friction, kn,
-                             c.tangential_stiffness_ratio)
+                             c.tangential_stiffness_ratio, scale(pw.restitution))
 
     # time step: a fraction of the Rayleigh step of the smallest sphere
     rmin = float(radii.min())

@@ -1,0 +1,168 @@
+"""The ``granudamp sweep`` and ``granudamp plot`` subcommands.
+
+``granudamp sweep STUDY --out DIR [--quick] [--workers N] [--scheduler ADDRESS]``
+    Run a study (a TOML path or an embedded study name) into DIR, skipping
+    the points already stored there; writes the figures at the end.
+``granudamp plot DIR``
+    Write the figures of a results folder into ``DIR/figures/``.
+``granudamp sweep --list``
+    List the embedded studies.
+
+Bad input (unknown dotted key, wrong type, empty axis, unreachable
+scheduler) prints one line ``granudamp: error: <key>: <problem>`` and returns 2.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+
+def add_parsers(subparsers) -> None:
+    """Add ``sweep`` and ``plot`` to the ``granudamp`` subparsers."""
+    s = subparsers.add_parser("sweep", help="run a parameter study (resumable)")
+    s.add_argument("study", nargs="?", help="study TOML file or embedded study name")
+    s.add_argument("--out", type=Path, default=None, help="results folder (default studies/<name>)")
+    s.add_argument("--quick", action="store_true", help="the study's reduced size")
+    s.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPUs)")
+    s.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run on an existing Dask scheduler, e.g. tcp://host:8786")
+    s.add_argument("--retry-failed", action="store_true", help="run failed points again")
+    s.add_argument("--keep-series", action="store_true",
+                   help="also write each run's timeseries.h5 and summary.json under DIR/series/")
+    s.add_argument("--no-plots", action="store_true", help="skip the figures at the end")
+    s.add_argument("--list", action="store_true", help="list the embedded studies")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    p = subparsers.add_parser("plot", help="write the figures of a study's results folder")
+    p.add_argument("dir", type=Path, help="results folder of granudamp sweep")
+    p.add_argument("--metric", action="append", default=None, help="metric column (repeatable)")
+
+
+def _fail(message: str, code: int = 2) -> int:
+    print(f"granudamp: error: {message}", file=sys.stderr)
+    return code
+
+
+def _list() -> int:
+    from .studies import embedded_studies
+
+    for name, path in sorted(embedded_studies().items()):
+        print(f"{name:32s} {tomllib.loads(path.read_text()).get('description', '')}")
+    return 0
+
+
+def _sweep(args) -> int:
+    from .studies import StudyError, load_study, run_study
+
+    if args.list:
+        return _list()
+    if not args.study:
+        return _fail("study: give a study file or embedded study name (granudamp sweep --list)")
+    if args.workers is not None and args.workers < 1:
+        return _fail("--workers: must be >= 1")
+    try:
+        study = load_study(args.study, quick=args.quick)
+    except StudyError as exc:
+        return _fail(str(exc))
+    out = args.out or Path("studies") / study.name
+    client = None
+    if args.scheduler:
+        from .studies import _scheduler_client
+
+        try:
+            client = _scheduler_client(args.scheduler)
+        except StudyError as exc:
+            return _fail(str(exc))
+    show = not args.quiet and sys.stderr.isatty()
+    log = (lambda *a: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+    t0 = time.perf_counter()
+    try:
+        if show:
+            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                                       TimeElapsedColumn, TimeRemainingColumn)
+            with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                          TextColumn("runs, [red]{task.fields[failed]} failed"),
+                          TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                          transient=False) as bar:
+                task = bar.add_task(study.name, total=None, failed=0)
+
+                def start(n, skipped):
+                    bar.update(task, total=n)
+                    if skipped:
+                        bar.console.print(f"{skipped} point(s) already in {out}, skipped")
+
+                def row(r, done, failed, total):
+                    bar.update(task, completed=done, failed=failed)
+                    if r["status"] != "ok":
+                        bar.console.print(f"[red]failed[/red] {r['key']}: {r['error']}")
+
+                df = run_study(study, out, workers=args.workers, client=client,
+                               retry_failed=args.retry_failed, keep_series=args.keep_series,
+                               on_row=row, on_start=start)
+        else:
+            def start(n, skipped):
+                log(f"granudamp: {study.name}: {n} run(s) to do, {skipped} already in {out}")
+
+            def row(r, done, failed, total):
+                el = time.perf_counter() - t0
+                eta = el / done * (total - done)
+                log(f"  {done}/{total} done, {failed} failed, ETA {eta:.0f} s"
+                    + ("" if r["status"] == "ok" else f"  ({r['key']}: {r['error']})"))
+
+            df = run_study(study, out, workers=args.workers, client=client,
+                           retry_failed=args.retry_failed, keep_series=args.keep_series,
+                           on_row=row, on_start=start)
+    finally:
+        if client is not None:
+            client.close()
+    n_ok = int((df["status"] == "ok").sum()) if len(df) else 0
+    n_bad = len(df) - n_ok
+    if not args.no_plots:
+        from .study_plots import plot_study
+
+        figs = plot_study(out)
+        if figs and not args.quiet:
+            log(f"figures written to {out / 'figures'}/")
+    print(f"{study.name}: {n_ok} ok, {n_bad} failed, table {out / 'results.parquet'}")
+    return 0
+
+
+def _plot(args) -> int:
+    from .study_plots import plot_study
+
+    if not (args.dir / "study.json").exists():
+        return _fail(f"dir: {args.dir} is not a results folder of granudamp sweep (no study.json)")
+    figs = plot_study(args.dir, args.metric)
+    if not figs:
+        return _fail(f"dir: {args.dir} has no finished runs to plot")
+    for f in figs:
+        print(f)
+    return 0
+
+
+def run(args) -> int:
+    """Run the ``sweep`` or ``plot`` subcommand; returns the exit code."""
+    try:
+        if args.command == "sweep":
+            return _sweep(args)
+        if args.command == "plot":
+            return _plot(args)
+    except KeyboardInterrupt:
+        return _fail("interrupted (finished runs are stored; rerun the same command to resume)", 130)
+    return _fail(f"{args.command}: unknown command")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry (``python -m granudamp.study_commands sweep ...``), as the CLI would."""
+    from .cli import _Parser
+
+    p = _Parser(prog="granudamp", description="Parameter studies of particle dampers.")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, required=True)
+    add_parsers(sub)
+    return run(p.parse_args(argv))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
