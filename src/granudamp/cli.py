@@ -154,7 +154,7 @@ def _cmd_validate(args) -> int:
 
     from . import validate
 
-    console = Console(stderr=args.json)
+    console = Console(stderr=args.json, width=None if sys.stdout.isatty() else 150)
     say = (lambda msg: console.print(f"[dim]done: {msg}[/dim]")) if not args.json else None
     problems = validate.suite(quick=args.quick, progress=say)
     extra = ""

@@ -593,6 +593,7 @@ def read_results(out: Path):
 # --------------------------------------------------------------------------- the runner
 
 def _scheduler_client(address: str, timeout_s: float = 5.0):
+    """A ``dask.distributed.Client`` on ``address``, or :class:`StudyError` within ``timeout_s``."""
     try:
         from dask.distributed import Client
     except ImportError:  # pragma: no cover
@@ -613,8 +614,23 @@ def _study_meta(study: Study) -> dict:
             "granudamp_version": __version__}
 
 
+def check_results_folder(out: Path, meta: dict) -> None:
+    """Refuse a results folder that holds another study (or the other size of this one)."""
+    path = Path(out) / "study.json"
+    if not path.exists():
+        return
+    try:
+        old = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return
+    if old.get("study") != meta["study"] or bool(old.get("quick")) != bool(meta["quick"]):
+        size = lambda m: "quick" if m.get("quick") else "full"  # noqa: E731
+        raise StudyError(f"--out: {out} holds results of study {old.get('study')!r} ({size(old)} size), "
+                         f"not {meta['study']!r} ({size(meta)}); choose another folder")
+
+
 def run_study(study: Study, out: Path, workers: int | None = None, scheduler: str | None = None,
-              client=None, retry_failed: bool = False, keep_series: bool = False,
+              client=None, connect_timeout_s: float = 5.0, retry_failed: bool = False, keep_series: bool = False,
               on_row: Callable[[dict, int, int, int], None] | None = None,
               on_start: Callable[[int, int], None] | None = None) -> "Any":
     """Run the points of a study not yet stored in ``out`` and return the table.
@@ -627,13 +643,15 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
         run, written as it finishes), ``results.parquet`` (consolidated) and,
         with ``keep_series``, ``series/<key>/``.
     workers : int, optional
-        Local worker processes (default: the CPU count).  Ignored with a
-        scheduler.
+        Local worker processes (default: the CPU count); 0 runs the points
+        in this process, one after the other.  Ignored with a scheduler.
     scheduler : str, optional
         Address of an existing Dask distributed scheduler
         (``tcp://host:8786``); the runs are submitted there.
     client : dask.distributed.Client, optional
         An existing client (instead of ``scheduler``).
+    connect_timeout_s : float
+        How long to try to reach ``scheduler``.
     retry_failed : bool
         Run again the points whose stored row is ``failed``.
     on_row : callable, optional
@@ -647,8 +665,10 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
         The whole table (old and new rows), sorted by point index.
     """
     out = Path(out)
+    meta = _study_meta(study)
+    check_results_folder(out, meta)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "study.json").write_text(json.dumps(_study_meta(study), indent=2))
+    (out / "study.json").write_text(json.dumps(meta, indent=2))
     existing = read_rows(out)
     finished = set()
     if len(existing):
@@ -679,7 +699,7 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
 
         if client is not None or scheduler is not None:
             own = client is None
-            client = client or _scheduler_client(scheduler)
+            client = client or _scheduler_client(scheduler, connect_timeout_s)
             try:
                 from dask.distributed import as_completed
 
@@ -696,6 +716,9 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
             finally:
                 if own:
                     client.close()
+        elif workers == 0:  # in this process, one after the other (debugging, tiny studies)
+            for p in todo:
+                store(run_point(p, series))
         else:
             n = max(1, min(workers or os.cpu_count() or 1, len(todo)))
             ctx = multiprocessing.get_context("spawn")
@@ -709,9 +732,11 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
                             store(_lost_row(futs[fut], exc), lost=True)
                             continue
                         store(row)
-                except BaseException:
-                    for f in futs:
-                        f.cancel()
+                except BaseException:  # Ctrl-C: stop now, the stored rows stay
+                    procs = list((getattr(pool, "_processes", None) or {}).values())
+                    pool.shutdown(wait=False, cancel_futures=True)
+                    for proc in procs:
+                        proc.terminate()
                     raise
     return consolidate(out)
 

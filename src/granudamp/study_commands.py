@@ -26,9 +26,12 @@ def add_parsers(subparsers) -> None:
     s.add_argument("study", nargs="?", help="study TOML file or embedded study name")
     s.add_argument("--out", type=Path, default=None, help="results folder (default studies/<name>)")
     s.add_argument("--quick", action="store_true", help="the study's reduced size")
-    s.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPUs)")
+    s.add_argument("--workers", type=int, default=None,
+                   help="local worker processes (default: CPUs; 0: in this process)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run on an existing Dask scheduler, e.g. tcp://host:8786")
+    s.add_argument("--connect-timeout", type=float, default=5.0, metavar="SECONDS",
+                   help="how long to try to reach the scheduler (default 5)")
     s.add_argument("--retry-failed", action="store_true", help="run failed points again")
     s.add_argument("--keep-series", action="store_true",
                    help="also write each run's timeseries.h5 and summary.json under DIR/series/")
@@ -54,25 +57,31 @@ def _list() -> int:
 
 
 def _sweep(args) -> int:
-    from .studies import StudyError, load_study, run_study
+    from .studies import StudyError, _study_meta, check_results_folder, load_study, run_study
 
     if args.list:
         return _list()
     if not args.study:
         return _fail("study: give a study file or embedded study name (granudamp sweep --list)")
-    if args.workers is not None and args.workers < 1:
-        return _fail("--workers: must be >= 1")
+    if args.workers is not None and args.workers < 0:
+        return _fail("--workers: must be >= 0")
+    if args.connect_timeout <= 0:
+        return _fail("--connect-timeout: must be > 0")
     try:
         study = load_study(args.study, quick=args.quick)
     except StudyError as exc:
         return _fail(str(exc))
     out = args.out or Path("studies") / study.name
+    try:
+        check_results_folder(out, _study_meta(study))
+    except StudyError as exc:
+        return _fail(str(exc))
     client = None
     if args.scheduler:
         from .studies import _scheduler_client
 
         try:
-            client = _scheduler_client(args.scheduler)
+            client = _scheduler_client(args.scheduler, args.connect_timeout)
         except StudyError as exc:
             return _fail(str(exc))
     show = not args.quiet and sys.stderr.isatty()

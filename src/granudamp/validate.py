@@ -441,9 +441,7 @@ def grazing_impacts(angles=(1, 2, 5, 10, 20, 30, 45, 60, 75, 85, 89), spins=(0.0
 
 QUICK_DAMPERS = {
     # name: (embedded case, overrides) chosen so that each runs in seconds
-    "FT (A 0.02 m, 5 Hz)": ("floor_tile", ["motion.amplitude_m=0.02", "motion.frequency_hz=5",
-                                            "simulation.warmup_cycles=1", "simulation.counted_cycles=4",
-                                            "filling.settle_min_s=0.05"]),
+    "FT (A 0.1 m, 1 Hz)": ("floor_tile", ["simulation.warmup_cycles=1", "simulation.counted_cycles=2"]),
     "RC (20 Hz)": ("ring_cable", ["motion.frequency_hz=20", "simulation.warmup_cycles=2",
                                    "simulation.counted_cycles=4", "filling.settle_min_s=0.1",
                                    "filling.settle_max_s=0.2"]),
@@ -467,7 +465,13 @@ def damper_closure(quick: bool = True, progress=None) -> Problem:
                 note="Each case runs at its dt and at dt/2 (same seed).  The residual is |work in - "
                      "delta mechanical - dissipated| / dissipated over the counted cycles.  Granular "
                      "flows are chaotic: halving dt changes the trajectories, so the energy per cycle "
-                     "differs by the cycle-to-cycle spread as well as by the discretisation error.")
+                     "differs by the cycle-to-cycle spread as well as by the discretisation error.  "
+                     "Measured on FT (A 0.1 m, 1 Hz, 1 + 2 cycles): 1.338, 1.314, 1.302 J at 0.2, 0.1, "
+                     "0.05 of the Rayleigh step, i.e. first-order convergence to about 1.29 J (the "
+                     "default step is 3.7 % high); FT at A 0.04 m, 2 Hz changes by 2.1 % from 0.2 to "
+                     "0.1 (sliding friction grows 6 %, normal damping falls 1.5 %); FT at A 0.02 m, 5 Hz "
+                     "(Gamma = 2) is irregular from cycle to cycle (0.3 to 2.6 J) and is no convergence "
+                     "test at all.")
     cases = QUICK_DAMPERS if quick else FULL_DAMPERS
     labels, e1, e2 = [], [], []
     for label, (name, overrides) in cases.items():

@@ -51,7 +51,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 SLIDE, STUCK, STUCK_PLUS, STUCK_MINUS = 0, 1, 2, 3
 MODE_NAMES = {SLIDE: "slide", STUCK: "stuck", STUCK_PLUS: "stuck at + wall", STUCK_MINUS: "stuck at - wall"}
@@ -121,7 +121,7 @@ def _run(A, w, af, kap, L, e, m, z0, n_cycles_max, n_min, n_scan, tol, log_from,
         nimp = 0
         nev = 0
         logging = k >= log_from
-        while t < t_end and nev < 100000:
+        while t < t_end and nev < 1000000:
             nev += 1
             if logging and nlog < log.shape[0]:
                 log[nlog, 0] = t
@@ -219,7 +219,13 @@ def _run(A, w, af, kap, L, e, m, z0, n_cycles_max, n_min, n_scan, tol, log_from,
                 z = s * half
                 vm = vn
                 vp = -e * vm
-                if abs(vp) < vtol:
+                # the drive pushes the particle back into this wall if its acceleration away
+                # from it is negative; then the chattering impacts accumulate within
+                # 2 |vp| / (|a| (1 - e)): below 1e-9 T, or a hop lower than 1e-10 L (the
+                # resolution of z in double precision is ~1e-16 L), treat that as immediate
+                a_away = kap * (-s * g - af)
+                if abs(vp) < vtol or (a_away < 0.0 and (2.0 * abs(vp) < -a_away * (1.0 - e) * 1e-9 * T
+                                                         or vp * vp < -2.0 * a_away * 1e-10 * L)):
                     vp = 0.0
                 Di += 0.5 * (m / kap) * (vm * vm - vp * vp)
                 W += m * (vp - vm) * A * w * math.cos(w * t)
@@ -409,27 +415,30 @@ def _sample(log, A, w, af, kap, m, t_start, t_end, n, L):
 
 
 def solve_exact_map(amplitude_m, frequency_hz, free_travel_m, mass_kg, friction_force_n, restitution,
-                    kappa=1.0, max_cycles=200, n_scan=200):
-    """Energy per cycle over broadcast parameter arrays (compiled loop; no trajectories)."""
+                    kappa=1.0, max_cycles=150, n_scan=200, tol=1e-7):
+    """Energy per cycle over broadcast parameter arrays (compiled parallel loop; no trajectories).
+
+    A point that is not periodic within ``max_cycles`` gets the mean of its second half.
+    """
     arrs = np.broadcast_arrays(*[np.asarray(a, float) for a in (amplitude_m, frequency_hz, free_travel_m,
                                                                    mass_kg, friction_force_n, restitution)])
     out = np.zeros(arrs[0].shape)
     flat = [a.ravel() for a in arrs]
-    res = _map_kernel(*flat, float(kappa), int(max_cycles), int(n_scan))
+    res = _map_kernel(*flat, float(kappa), int(max_cycles), int(n_scan), float(tol))
     out.ravel()[:] = res
     return out
 
 
-@njit(cache=True)
-def _map_kernel(A, f, L, m, Ff, e, kap, max_cycles, n_scan):
+@njit(cache=True, parallel=True)
+def _map_kernel(A, f, L, m, Ff, e, kap, max_cycles, n_scan, tol):
     n = A.size
     out = np.zeros(n)
-    cyc = np.zeros((max_cycles, 5))
-    st = np.zeros((max_cycles, 4))
-    log = np.zeros((1, 6))
-    for i in range(n):
+    for i in prange(n):
+        cyc = np.zeros((max_cycles, 5))
+        st = np.zeros((max_cycles, 4))
+        log = np.zeros((1, 6))
         w = 2.0 * math.pi * f[i]
-        k, period, _ = _run(A[i], w, Ff[i] / m[i], kap, L[i], e[i], m[i], 0.0, max_cycles, 3, n_scan, 1e-9,
+        k, period, _ = _run(A[i], w, Ff[i] / m[i], kap, L[i], e[i], m[i], 0.0, max_cycles, 3, n_scan, tol,
                             -1, cyc, st, log)
         p = period if period > 0 else max(1, k // 2)
         acc = 0.0

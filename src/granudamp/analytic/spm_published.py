@@ -39,14 +39,21 @@ each item names the equations it stands for.
   printed sign is lost, the symmetry requires the minus), solved here with
   Brent's method instead of by hand. Energy per cycle (eq. 3.106)::
 
-      E = 2 [ (w^2 m2 X_E - Ff)(X_D - X_B) + 1/2 (1 - e^2) m2 v_D^2 ]
+      E = 2 [ 1/2 (w^2 m2 X_E - Ff)(X_D - X_B) + 1/2 (1 - e^2) m2 v_D^2 ]
 
-  the first term being the thesis's triangle approximation of the friction
-  loop (eq. 3.102) and the second the impact loss for ``m2 << m1`` (eq. 3.105;
-  the factor 1/2 is restored, it is lost in the seed copy). Because the
-  triangle is an approximation, ``friction_energy_path_J = 2 Ff (|z_D - z_B|
-  + |z_E - z_D|)`` (the friction work along the model's own trajectory) is
-  also reported, and ``energy_per_cycle_consistent_J`` uses it.
+  the first term being the thesis's triangle ("the shaded part can be reduced
+  to a triangle") approximating the friction part of the force-displacement
+  loop (eq. 3.102) and the second the impact loss for ``m2 << m1`` (eq. 3.105).
+  Both factors 1/2 are restored: the seed copy prints neither, but a triangle
+  has one and the impact loss of a light body on a heavy one is
+  ``1/2 (1 - e^2) m2 v^2``. The triangle is the area of the non-impulsive part
+  of the loop, which already contains the energy the impact takes out when
+  the impact happens near the turning point (the container's work on the
+  particle at the impact is only ``J x'_D``), so eq. 3.106 counts the impact
+  loss about twice there. Therefore ``friction_energy_path_J = 2 Ff (|z_D -
+  z_B| + |z_E - z_D|)`` (the friction work along the model's own trajectory)
+  is also reported, and ``energy_per_cycle_consistent_J`` uses it; that is the
+  energy the published trajectory really dissipates.
 
 Equivalent coefficients: ``mu_eq = E / (4 m2 g A)`` (eq. 3.6) and
 ``c_eq = E / (pi A^2 w)`` (eq. 3.13).
@@ -110,6 +117,28 @@ def _first_root(fun, a, b, n=200):
             return brentq(fun, prev_t, t, xtol=1e-14, rtol=1e-14)
         prev_t, prev = t, val
     return None
+
+
+def _first_upcrossing(fv, t0, w, phases):
+    """First t > t0 with fv(t) >= 0, fv(t0) < 0, fv monotonic between the times whose phase
+    w t is one of ``phases`` (mod 2 pi): walk those boundaries, then Brent in the segment."""
+    two_pi = 2 * math.pi
+    bounds = []
+    for ph in phases:
+        k = math.ceil((w * t0 - ph) / two_pi)
+        bounds.append((ph + two_pi * k) / w)
+    period = two_pi / w
+    lo = t0
+    for j in range(200):
+        tb = min(bounds)
+        i = bounds.index(tb)
+        bounds[i] += period
+        if tb <= lo:
+            continue
+        if fv(tb) >= 0.0:
+            return brentq(fv, lo, tb, xtol=1e-15, rtol=1e-15)
+        lo = tb
+    return lo  # pragma: no cover - af > 0 makes fv grow by af T per period
 
 
 def _phase_BC(A, w, af, tB):
@@ -188,8 +217,6 @@ def solve_published(amplitude_m: float, frequency_hz: float, container_width_m: 
             regime = "collision_friction"
             half = 0.5 * L
 
-            t_up = (math.pi + math.asin(r)) / w
-
             def trajectory(zA):
                 # the B-phase excursion grows monotonically on (t_B, t_C): Brent for the impact
                 fz = lambda t: _slide(t, tB, zA, 0.0, 1.0, A, w, af)[0] - half
@@ -199,12 +226,7 @@ def solve_published(amplitude_m: float, frequency_hz: float, container_width_m: 
                 v1 = -e * vD
                 if v1 < 0.0:
                     fv = lambda t: _slide(t, tD, half, v1, -1.0, A, w, af)[1]
-                    if t_up > tD and fv(t_up) >= 0.0:
-                        tE = brentq(fv, tD, t_up, xtol=1e-15, rtol=1e-15)
-                    else:
-                        tE = _first_root(fv, tD, tD + T, 400)
-                        if tE is None:  # pragma: no cover
-                            tE = tD + T
+                    tE = _first_upcrossing(fv, tD, w, (math.pi + math.asin(r), 2 * math.pi - math.asin(r)))
                     zE = _slide(tE, tD, half, v1, -1.0, A, w, af)[0]
                 else:
                     tE, zE = tD, half
@@ -220,7 +242,7 @@ def solve_published(amplitude_m: float, frequency_hz: float, container_width_m: 
                 zA = brentq(h, lo, hi, xtol=1e-14 * max(L, 1e-12))
             tD, vD, tE, zE = trajectory(zA)
             XB, XD, XE = (A * math.sin(w * tt) for tt in (tB, tD, tE))
-            Ef = 2.0 * (w * w * m * XE - Ff) * (XD - XB)
+            Ef = 2.0 * 0.5 * (w * w * m * XE - Ff) * (XD - XB)
             Ei = 2.0 * 0.5 * (1.0 - e * e) * m * vD * vD
             Epath = 2.0 * Ff * (abs(half - zA) + abs(zE - half))
             times.update(t_D=tD, t_E=tE)

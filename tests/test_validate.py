@@ -1,0 +1,43 @@
+"""`granudamp validate --quick` in CI, and the regression guard on its damper energies."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+GOLDEN = Path(__file__).parent / "golden" / "validate_quick.json"
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("validation") / "v"
+    res = subprocess.run([sys.executable, "-m", "granudamp", "validate", "--quick", "--out", str(out)],
+                         capture_output=True, text=True, timeout=900)
+    return res, out
+
+
+def test_validate_quick_passes_and_writes_report(quick):
+    res, out = quick
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-2000:]
+    data = json.loads((out / "validation.json").read_text())
+    assert data["passed"] and data["n_failed"] == 0 and data["n_checks"] > 200
+    names = {p["name"] for p in data["problems"]}
+    assert {f"chung_ooi_{k}" for k in range(1, 9)} <= names
+    assert {"restitution_sweep", "grazing_impacts", "damper_closure"} <= names
+    report = (out / "report.md").read_text()
+    assert "![chung_ooi_4](chung_ooi_4.png)" in report and (out / "chung_ooi_4.png").exists()
+    assert "checks, 0 failed" in res.stdout
+
+
+def test_golden_damper_energies(quick):
+    # Regression guard: the energy per cycle of the quick damper cases at the default dt
+    res, out = quick
+    data = json.loads((out / "validation.json").read_text())
+    got = {c["quantity"].split(":")[0]: c["expected"] for c in data["checks"]
+           if c["problem"] == "damper_closure" and "dt/2 vs dt" in c["quantity"]}
+    golden = json.loads(GOLDEN.read_text())
+    assert set(got) == set(golden["energy_per_cycle_J"])
+    for name, value in golden["energy_per_cycle_J"].items():
+        assert got[name] == pytest.approx(value, rel=golden["rel_tolerance"]), name
