@@ -76,6 +76,7 @@ def test_bad_input_raises_key_message():
 def test_exact_agrees_with_stiff_dem_of_one_sphere_with_locked_rotation():
     """One steel sphere in a box, linear spring-dashpot contacts (k_n 2e5 N/m), rotation locked."""
     from conftest import make_model, make_state
+
     from granudamp.contact import LINEAR
     from granudamp.containers import Box
     from granudamp.integrator import MOTION_HARMONIC

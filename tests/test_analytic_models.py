@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from granudamp.analytic import coulomb_viscous as cv
-from granudamp.plots import loop_area_J
 from granudamp.analytic.spm_exact import solve_exact
 from granudamp.analytic.spm_published import solve_published
+from granudamp.plots import loop_area_J
 
 M, G = 3.288, 9.81
 B, B2 = 0.138, 0.08
@@ -52,6 +52,8 @@ def test_published_quasi_friction_is_4_Ff_XF_and_matches_exact():
     ex = solve_exact(A, f, B - B2, M, Ff, 0.2)
     assert ex.regime == "pure_friction"
     assert r.energy_per_cycle_J == pytest.approx(ex.energy_per_cycle_J, rel=1e-6)
+    # the same absolute particle velocity over the cycle (relative positions differ by a constant)
+    assert np.allclose(r.t_s, ex.t_s) and np.allclose(r.ydot_m_s, ex.ydot_m_s, atol=1e-9)
     # the trajectory is periodic with the half-cycle symmetry
     assert r.z_m[-1] == pytest.approx(r.z_m[0], abs=1e-12)
 

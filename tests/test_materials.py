@@ -2,8 +2,15 @@ import math
 
 import pytest
 
-from granudamp.materials import (Material, damping_beta, effective_modulus, effective_shear_modulus,
-                                 hertz_contact_time, linear_damping_ratio, rayleigh_time_step)
+from granudamp.materials import (
+    Material,
+    damping_beta,
+    effective_modulus,
+    effective_shear_modulus,
+    hertz_contact_time,
+    linear_damping_ratio,
+    rayleigh_time_step,
+)
 
 
 def test_from_shear_modulus_gives_E():

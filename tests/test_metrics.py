@@ -64,6 +64,20 @@ def test_force_in_phase_with_acceleration_gives_mass_and_no_damping():
     assert fh.loss_factor == pytest.approx(0.0, abs=1e-10)
 
 
+def test_window_means_are_corrected():
+    c, per = 37.0, 20
+    t_end = np.arange(1, 2 * per + 1) / (per * F)
+    dt = 1 / (per * F)
+    # exact window means of -c x' over [t - dt, t]
+    force = -c * A * (np.sin(W * t_end) - np.sin(W * (t_end - dt))) / dt
+    mid = t_end - dt / 2
+    raw = metrics.equivalent_mass_damping(mid, force, A, F)
+    fixed = metrics.equivalent_mass_damping(mid, force, A, F, window_s=dt)
+    assert raw.equivalent_damping_n_s_m == pytest.approx(c, rel=1e-2)
+    assert fixed.equivalent_damping_n_s_m == pytest.approx(c, rel=1e-12)
+    assert fixed.equivalent_mass_kg == pytest.approx(0.0, abs=1e-9)
+
+
 def test_loss_factor_of_mass_plus_dashpot():
     m, c = 2.0, 30.0
     t = _t()
@@ -128,7 +142,7 @@ def test_first_harmonic_energy_close_to_ledger(tiny):
     t, f = metrics.damping_force(tiny)
     amp, freq, ph = metrics.harmonic_parameters(tiny)
     assert t.size == 2 * 50
-    fh = metrics.equivalent_mass_damping(t, f, amp, freq, ph)
+    fh = metrics.equivalent_mass_damping(t, f, amp, freq, ph, window_s=1 / (freq * 50))
     # the work of the first harmonic is the work of the whole force over whole cycles
     work = np.mean(tiny.summary["work_per_cycle_J"])
     assert fh.energy_per_cycle_J == pytest.approx(work, rel=0.05)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from granudamp.containers import Box
-from granudamp.ledger import L_NORMAL_PP, L_FRICTION_PW, L_WORK_IN, N_LEDGER, N_STATE
+from granudamp.ledger import L_FRICTION_PW, L_NORMAL_PP, L_WORK_IN, N_LEDGER, N_STATE
 from granudamp.model import Samples
 from granudamp.plots import loop_area_J, write_plots
 from granudamp.result import Result

@@ -287,20 +287,21 @@ def surface_mesh(container: Container, segments: int = 72):
             span = 2 * math.pi / n
             t0s = [math.radians(container.first_angle_deg) + k * span for k in range(n)]
         m = max(4, int(segments / n))
+
+        def at(x, r, a):
+            return (x, r * math.cos(a), r * math.sin(a))
+
+        r_in = radii[1] if len(radii) > 1 else 0.0
+        r_out = radii[0]
         for t0 in t0s:
             ang = np.linspace(t0, t0 + span, m + 1)
             for r in radii:
                 for a0, a1 in zip(ang[:-1], ang[1:]):
-                    quad((-half, r * math.cos(a0), r * math.sin(a0)), (half, r * math.cos(a0), r * math.sin(a0)),
-                         (half, r * math.cos(a1), r * math.sin(a1)), (-half, r * math.cos(a1), r * math.sin(a1)))
-            r_in = radii[1] if len(radii) > 1 else 0.0
-            r_out = radii[0]
+                    quad(at(-half, r, a0), at(half, r, a0), at(half, r, a1), at(-half, r, a1))
             for x in (-half, half):
                 for a0, a1 in zip(ang[:-1], ang[1:]):
-                    quad((x, r_in * math.cos(a0), r_in * math.sin(a0)), (x, r_out * math.cos(a0), r_out * math.sin(a0)),
-                         (x, r_out * math.cos(a1), r_out * math.sin(a1)), (x, r_in * math.cos(a1), r_in * math.sin(a1)))
+                    quad(at(x, r_in, a0), at(x, r_out, a0), at(x, r_out, a1), at(x, r_in, a1))
             if n > 1:
                 for a in (t0, t0 + span):
-                    quad((-half, r_in * math.cos(a), r_in * math.sin(a)), (half, r_in * math.cos(a), r_in * math.sin(a)),
-                         (half, r_out * math.cos(a), r_out * math.sin(a)), (-half, r_out * math.cos(a), r_out * math.sin(a)))
+                    quad(at(-half, r_in, a), at(half, r_in, a), at(half, r_out, a), at(-half, r_out, a))
     return np.asarray(verts, float).reshape(-1, 3), np.asarray(tris, np.int64).reshape(-1, 3)

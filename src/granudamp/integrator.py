@@ -31,11 +31,23 @@ import math
 import numpy as np
 from numba import njit
 
+from .contact import H_EN, H_M, PAR_MU_ROLL, normal_tangential, release, rolling_torque
 from .containers import CYL_IN, PLANE
-from .contact import H_EN, PAR_MU_ROLL, normal_tangential, release, rolling_torque
-from .ledger import (L_FRICTION_PP, L_FRICTION_PW, L_NORMAL_PP, L_NORMAL_PW, L_ROLLING_PP,
-                     L_ROLLING_PW, L_TANGENTIAL_PP, L_TANGENTIAL_PW, L_WORK_IN, S_ELASTIC,
-                     S_GRAV, S_KIN_ROT, S_KIN_TRANS)
+from .ledger import (
+    L_FRICTION_PP,
+    L_FRICTION_PW,
+    L_NORMAL_PP,
+    L_NORMAL_PW,
+    L_ROLLING_PP,
+    L_ROLLING_PW,
+    L_TANGENTIAL_PP,
+    L_TANGENTIAL_PW,
+    L_WORK_IN,
+    S_ELASTIC,
+    S_GRAV,
+    S_KIN_ROT,
+    S_KIN_TRANS,
+)
 from .neighbours import build_pairs
 
 MOTION_NONE = 0
@@ -134,8 +146,9 @@ def compute_forces(x, v, w, f, tq, vp, wp, nb_start, nb_j, nb_xi, wall_xi, nprim
     ``v, w`` are the half-step velocities; ``vp, wp`` (work arrays) receive
     the velocities predicted to the end of the step with the previous forces,
     ``v + dt/2 F_old/m``.  ``V`` is the container's secant velocity over the
-    step and ``U`` its velocity at the end of the step.  Books the step's dissipation and container work into ``ledger`` and adds
-    the force of the particles on the container to ``fcont`` (3,).
+    step and ``U`` its velocity at the end of the step.  Books the step's
+    dissipation and container work into ``ledger`` and adds the force of the
+    particles on the container to ``fcont`` (3,).
 
     Returns
     -------
@@ -204,9 +217,7 @@ def compute_forces(x, v, w, f, tq, vp, wp, nb_start, nb_j, nb_xi, wall_xi, nprim
             cux = vp[i, 0] - a * (wp[i, 1] * nz - wp[i, 2] * ny) - U0
             cuy = vp[i, 1] - a * (wp[i, 2] * nx - wp[i, 0] * nz) - U1 - rvy
             cuz = vp[i, 2] - a * (wp[i, 0] * ny - wp[i, 1] * nx) - U2 - rvz
-            mo0 = wall_xi[slot, 7]
-            mo1 = wall_xi[slot, 8]
-            mo2 = wall_xi[slot, 9]
+            mo0 = wall_xi[slot, H_M]  # previous rolling torque about the container axis (x)
             fx, fy, fz, tx, ty, tz, fn_el, dn, dtg, dfr, ee, fox, foy, foz = normal_tangential(
                 model, no_tension, pw_par, delta, nx, ny, nz, cvx, cvy, cvz, cux, cuy, cuz,
                 ri, mass[i], wall_xi, slot, dt)

@@ -26,8 +26,7 @@ import numpy as np
 from .contact import HERTZ, LINEAR, pair_parameters
 from .containers import Box
 from .ledger import L_WORK_IN, S_ELASTIC
-from .materials import (Material, effective_modulus, effective_shear_modulus, hertz_contact_time,
-                        rayleigh_time_step)
+from .materials import Material, effective_modulus, effective_shear_modulus, hertz_contact_time, rayleigh_time_step
 from .model import DamperModel, Motion, State, advance
 from .restitution import no_tension_damping_scale, obtained_restitution
 
@@ -476,12 +475,11 @@ def damper_closure(quick: bool = True, progress=None) -> Problem:
     labels, e1, e2 = [], [], []
     for label, (name, overrides) in cases.items():
         res = []
-        for frac in (0.2, 0.1):
-            case = load_case(name, overrides + [f"simulation.dt_fraction={frac * (2 if name == 'aircraft_pipe_clamp' else 1)}"])
-            r = simulate(case)
-            res.append(r.summary)
+        base = load_case(name, overrides)
+        for case in (base, load_case(name, overrides + [f"simulation.dt_fraction={base.simulation.dt_fraction / 2}"])):
+            res.append(simulate(case).summary)
             if progress:
-                progress(f"{label} dt fraction {frac}")
+                progress(f"{label} dt fraction {case.simulation.dt_fraction:g}")
         a, b = res
         p.checks.append(Check(p.name, f"{label}: balance residual", 0.0, a["energy_balance_residual"], 0.005,
                               absolute=True))
