@@ -109,8 +109,7 @@ def _cmd_run(args) -> int:
     show_bar = not args.quiet and sys.stdout.isatty()
     try:
         if show_bar:
-            from rich.progress import (BarColumn, Progress, TextColumn, TimeElapsedColumn,
-                                       TimeRemainingColumn)
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
             with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                           TextColumn("{task.completed:.4g}/{task.total:.4g} s simulated"),
                           TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),

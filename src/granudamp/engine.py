@@ -28,10 +28,8 @@ from .contact import LINEAR, NORMAL_MODELS, pair_parameters
 from .containers import Annulus, Box, Container, Cylinder
 from .filling import FillError, place
 from .integrator import MOTION_HARMONIC, MOTION_NONE, MOTION_TABLE, container_translation
-from .ledger import (L_WORK_IN, MECHANISMS, N_LEDGER, N_STATE, S_ELASTIC, S_GRAV, S_KIN_ROT,
-                     S_KIN_TRANS, cycle_energies)
-from .materials import (Material, effective_modulus, effective_shear_modulus,
-                        rayleigh_time_step)
+from .ledger import L_WORK_IN, MECHANISMS, N_LEDGER, N_STATE, S_ELASTIC, S_GRAV, S_KIN_ROT, S_KIN_TRANS, cycle_energies
+from .materials import Material, effective_modulus, effective_shear_modulus, rayleigh_time_step
 from .model import DamperModel, Motion, Samples, SimulationError, State, advance
 from .restitution import no_tension_damping_scale
 from .result import Result, Snapshot
