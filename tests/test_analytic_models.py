@@ -96,3 +96,22 @@ def test_regime_boundaries_move_as_the_inequalities_say():
 def test_published_rejects_group_wider_than_container():
     with pytest.raises(ValueError, match="group-width"):
         solve_published(0.1, 1.0, 0.05, 0.08, M, 1.0, 0.2)
+
+
+def test_compiled_published_map_matches_solve_published_where_its_assumptions_hold():
+    from granudamp.analytic.spm_published import published_map
+    amps = np.geomspace(0.001, 0.3, 15)
+    freqs = np.geomspace(0.3, 10, 9)
+    E = published_map(amps[:, None], freqs[None, :], B, B2, M, 0.01 * M * G, 0.2)
+    Ep = published_map(amps[:, None], freqs[None, :], B, B2, M, 0.01 * M * G, 0.2,
+                       key="energy_per_cycle_consistent_J")
+    checked = 0
+    for i, a in enumerate(amps):
+        for j, f in enumerate(freqs):
+            r = solve_published(a, f, B, B2, M, 0.01 * M * G, 0.2, samples_per_cycle=4)
+            if any("assumption broken" in n or "unreliable" in n for n in r.notes):
+                continue
+            checked += 1
+            assert E[i, j] == pytest.approx(r.energy_per_cycle_J, rel=1e-6, abs=1e-12)
+            assert Ep[i, j] == pytest.approx(r.energy_per_cycle_consistent_J, rel=1e-6, abs=1e-12)
+    assert checked > 60

@@ -17,6 +17,8 @@ import sys
 import tomllib
 from pathlib import Path
 
+from .analytic import commands as analytic_commands
+
 DEFAULT_CASE = "floor_tile"
 
 
@@ -45,6 +47,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="the peers' harness (default: peers/ of the checkout, else ../shared/peers)")
     v.add_argument("--out", type=Path, default=Path("validation"), help="report folder (default validation/)")
     v.add_argument("--json", action="store_true", help="print validation.json to stdout instead of the table")
+    analytic_commands.add_parsers(sub)
     return p
 
 
@@ -195,6 +198,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_run(args)
         if args.command == "validate":
             return _cmd_validate(args)
+        if args.command in analytic_commands.COMMANDS:
+            return analytic_commands.run(args)
     except KeyboardInterrupt:
         return _fail("interrupted", 130)
     _parser().print_help()

@@ -223,6 +223,7 @@ def spm_map(p: dict, x_param: str, xs, y_param: str, ys, model: str = "exact", q
 
 def _cmd_map(a) -> int:
     import time
+
     import numpy as np
     p = _design(a)
     p["extra_force_n"] = float(a.extra_force)

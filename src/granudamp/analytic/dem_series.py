@@ -8,7 +8,7 @@ container (from snapshots), plus the energy per counted cycle.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, asdict
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np

@@ -317,6 +317,23 @@ class ExactResult:
     impacts: np.ndarray = field(repr=False, default=None)
     events: list = field(repr=False, default_factory=list)
 
+    @property
+    def xdot_m_s(self):
+        """Container velocity over the sampled cycle, m/s."""
+        A, f = self.params["amplitude_m"], self.params["frequency_hz"]
+        w = 2 * np.pi * f
+        return A * w * np.cos(w * self.t_s)
+
+    @property
+    def y_m(self):
+        """Absolute particle position (container centre at rest = 0), m."""
+        return self.x_m + self.z_m
+
+    @property
+    def ydot_m_s(self):
+        """Absolute particle velocity, m/s."""
+        return self.xdot_m_s + self.zdot_m_s
+
     def to_dict(self) -> dict:
         d = {k: getattr(self, k) for k in ("regime", "periodic", "period_cycles", "cycles_run",
                                            "energy_per_cycle_J", "friction_energy_J", "impact_energy_J",

@@ -65,6 +65,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit, prange
 from scipy.optimize import brentq
 
 G = 9.81
@@ -92,6 +93,23 @@ class PublishedResult:
     z_m: np.ndarray = field(repr=False, default=None)
     zdot_m_s: np.ndarray = field(repr=False, default=None)
     force_n: np.ndarray = field(repr=False, default=None)
+
+    @property
+    def xdot_m_s(self):
+        """Container velocity over the sampled cycle, m/s."""
+        A, f = self.params["amplitude_m"], self.params["frequency_hz"]
+        w = 2 * np.pi * f
+        return A * w * np.cos(w * self.t_s)
+
+    @property
+    def y_m(self):
+        """Absolute particle position (container centre at rest = 0), m."""
+        return self.x_m + self.z_m
+
+    @property
+    def ydot_m_s(self):
+        """Absolute particle velocity, m/s."""
+        return self.xdot_m_s + self.zdot_m_s
 
     def to_dict(self) -> dict:
         return {k: getattr(self, k) for k in ("regime", "energy_per_cycle_J", "friction_energy_J",
@@ -239,7 +257,19 @@ def solve_published(amplitude_m: float, frequency_hz: float, container_width_m: 
                 zA = lo
                 notes.append("no steady z_A root; the group starts at the - wall")
             else:
-                zA = brentq(h, lo, hi, xtol=1e-14 * max(L, 1e-12))
+                # bisection (not Brent): where the published assumptions break (t_E > T/2)
+                # h may have several roots, and bisection picks the same one as the
+                # compiled map kernel
+                a_, b_ = lo, hi
+                for _ in range(100):
+                    mid = 0.5 * (a_ + b_)
+                    if h(mid) > 0.0:
+                        b_ = mid
+                    else:
+                        a_ = mid
+                    if b_ - a_ <= 1e-15 * L:
+                        break
+                zA = 0.5 * (a_ + b_)
             tD, vD, tE, zE = trajectory(zA)
             XB, XD, XE = (A * math.sin(w * tt) for tt in (tB, tD, tE))
             Ef = 2.0 * 0.5 * (w * w * m * XE - Ff) * (XD - XB)
@@ -296,14 +326,138 @@ def _sample(phases, A, w, af, m, T, n):
 
 def published_map(amplitude_m, frequency_hz, container_width_m, group_width_m, mass_kg, friction_force_n,
                   restitution, key="energy_per_cycle_J"):
-    """``key`` of :func:`solve_published` over broadcast parameter arrays."""
+    """``key`` over broadcast parameter arrays.
+
+    ``energy_per_cycle_J`` (eq. 3.106) and ``energy_per_cycle_consistent_J`` come from a
+    compiled, parallel copy of :func:`solve_published` (bisection instead of Brent, same
+    equations); other keys call :func:`solve_published` point by point.
+    """
     arrs = np.broadcast_arrays(*[np.asarray(a, float) for a in (amplitude_m, frequency_hz, container_width_m,
                                                                    group_width_m, mass_kg, friction_force_n,
                                                                    restitution)])
+    flat = [np.ascontiguousarray(a.ravel()) for a in arrs]
+    if key in ("energy_per_cycle_J", "energy_per_cycle_consistent_J"):
+        E, Ep = _published_kernel(*flat)
+        return (E if key == "energy_per_cycle_J" else Ep).reshape(arrs[0].shape)
     out = np.empty(arrs[0].shape)
-    flat = [a.ravel() for a in arrs]
     o = out.ravel()
     for i in range(o.size):
         res = solve_published(*(a[i] for a in flat), samples_per_cycle=4)
         o[i] = getattr(res, key)
     return out
+
+
+@njit(cache=True, inline="always")
+def _sl(t, t0, z0, v0, s, A, w, af):
+    tau = t - t0
+    v = v0 + A * w * (math.cos(w * t0) - math.cos(w * t)) - s * af * tau
+    z = (z0 + v0 * tau + A * w * math.cos(w * t0) * tau - A * (math.sin(w * t) - math.sin(w * t0))
+         - 0.5 * s * af * tau * tau)
+    return z, v
+
+@njit(cache=True)
+def _vroot(lo, hi, t0, z0, v0, s, A, w, af, sign):
+    # sign * v changes from < 0 at lo to >= 0 at hi
+    for _ in range(52):
+        mid = 0.5 * (lo + hi)
+        if sign * _sl(mid, t0, z0, v0, s, A, w, af)[1] >= 0.0:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+@njit(cache=True)
+def _traj(zA, tB, tC, half, A, w, af, e, asr):
+    # impact: z rises monotonically on (tB, tC)
+    if _sl(tC, tB, zA, 0.0, 1.0, A, w, af)[0] - half > 0.0:
+        lo, hi = tB, tC
+        for _ in range(52):
+            mid = 0.5 * (lo + hi)
+            if _sl(mid, tB, zA, 0.0, 1.0, A, w, af)[0] - half >= 0.0:
+                hi = mid
+            else:
+                lo = mid
+        tD = hi
+    else:
+        tD = tC
+    vD = max(_sl(tD, tB, zA, 0.0, 1.0, A, w, af)[1], 0.0)
+    v1 = -e * vD
+    if v1 >= 0.0:
+        return tD, vD, tD, half
+    two_pi = 2.0 * math.pi
+    T = two_pi / w
+    b1 = (math.pi + asr + two_pi * math.ceil((w * tD - math.pi - asr) / two_pi)) / w
+    b2 = (two_pi - asr + two_pi * math.ceil((w * tD - two_pi + asr) / two_pi)) / w
+    lo = tD
+    tE = tD
+    for _ in range(400):
+        tb = min(b1, b2)
+        if b1 <= b2:
+            b1 += T
+        else:
+            b2 += T
+        if tb <= lo:
+            continue
+        if _sl(tb, tD, half, v1, -1.0, A, w, af)[1] >= 0.0:
+            tE = _vroot(lo, tb, tD, half, v1, -1.0, A, w, af, 1.0)
+            break
+        lo = tb
+    return tD, vD, tE, _sl(tE, tD, half, v1, -1.0, A, w, af)[0]
+
+@njit(cache=True, parallel=True)
+def _published_kernel(Aa, fa, ba, b2a, ma, Ffa, ea):
+    n = Aa.size
+    E = np.zeros(n)
+    Ep = np.zeros(n)
+    for i in prange(n):
+        A, f, b, b2, m, Ff, e = Aa[i], fa[i], ba[i], b2a[i], ma[i], Ffa[i], ea[i]
+        w = 2.0 * math.pi * f
+        T = 1.0 / f
+        L = b - b2
+        af = Ff / m
+        r = af / (A * w * w)
+        if r >= 1.0:
+            continue
+        asr = math.asin(r)
+        tB = asr / w
+        # t_C: z' falls monotonically from (pi - asin r)/w to tB + T
+        lo = max(tB, (math.pi - asr) / w)
+        hi = tB + T
+        for _ in range(52):
+            mid = 0.5 * (lo + hi)
+            if _sl(mid, tB, 0.0, 0.0, 1.0, A, w, af)[1] <= 0.0:
+                hi = mid
+            else:
+                lo = mid
+        tC = hi
+        DBC = _sl(tC, tB, 0.0, 0.0, 1.0, A, w, af)[0]
+        if DBC < L:
+            if math.pi * r / 2.0 <= 1.0:
+                XF = A * math.sin(math.acos(math.pi * r / 2.0))
+                E[i] = 4.0 * Ff * XF
+            else:
+                E[i] = 2.0 * Ff * DBC
+            Ep[i] = E[i]
+            continue
+        half = 0.5 * L
+        zlo = max(-half, half - DBC) + 1e-12 * L
+        zhi = half - 1e-9 * L
+        if _traj(zlo, tB, tC, half, A, w, af, e, asr)[3] + zlo > 0.0:
+            zA = zlo
+        else:
+            a_, b_ = zlo, zhi
+            for _ in range(52):
+                mid = 0.5 * (a_ + b_)
+                if _traj(mid, tB, tC, half, A, w, af, e, asr)[3] + mid > 0.0:
+                    b_ = mid
+                else:
+                    a_ = mid
+            zA = 0.5 * (a_ + b_)
+        tD, vD, tE, zE = _traj(zA, tB, tC, half, A, w, af, e, asr)
+        XB = A * math.sin(w * tB)
+        XD = A * math.sin(w * tD)
+        XE = A * math.sin(w * tE)
+        Ei = (1.0 - e * e) * m * vD * vD
+        E[i] = (w * w * m * XE - Ff) * (XD - XB) + Ei
+        Ep[i] = 2.0 * Ff * (abs(half - zA) + abs(zE - half)) + Ei
+    return E, Ep
