@@ -219,6 +219,77 @@ class MotionSpec(_Strict):
         return self
 
 
+class StructureSpec(_Strict):
+    """The structure the damper is fixed to (coupled runs); keys by ``type``."""
+
+    type: Literal["sdof", "string", "beam", "matrices"]
+    direction: list[float] = Field(default_factory=lambda: [0.0, 0.0, 1.0])
+    damping_ratio: float = Field(default=0.0, ge=0, lt=1)
+    mass_kg: float | None = Field(default=None, gt=0)
+    stiffness_n_m: float | None = Field(default=None, gt=0)
+    length_m: float | None = Field(default=None, gt=0)
+    tension_n: float | None = Field(default=None, gt=0)
+    mass_per_length_kg_m: float | None = Field(default=None, gt=0)
+    bending_stiffness_n_m2: float = Field(default=0.0, ge=0)
+    n_elements: int = Field(default=100, ge=2)
+    youngs_modulus_pa: float | None = Field(default=None, gt=0)
+    density_kg_m3: float | None = Field(default=None, gt=0)
+    outer_diameter_m: float | None = Field(default=None, gt=0)
+    wall_m: float | None = Field(default=None, gt=0)
+    support: Literal["cantilever", "pinned"] = "cantilever"
+    matrices: str | None = None
+    attach_dof: int | None = None
+    rayleigh_alpha: float | None = Field(default=None, ge=0)
+    rayleigh_beta: float | None = Field(default=None, ge=0)
+    attach_x_m: float | None = Field(default=None, ge=0)
+    response_x_m: float | None = Field(default=None, ge=0)
+    response_dof: int | None = None
+    duration_s: float = Field(default=5.0, gt=0)
+    sample_s: float = Field(default=1e-3, gt=0)
+    window_s: float = Field(default=0.8, gt=0)
+
+    @model_validator(mode="after")
+    def _shape(self):
+        need = {"sdof": ["mass_kg", "stiffness_n_m"],
+                "string": ["length_m", "tension_n", "mass_per_length_kg_m"],
+                "beam": ["length_m", "youngs_modulus_pa", "density_kg_m3", "outer_diameter_m", "wall_m"],
+                "matrices": ["matrices", "attach_dof"]}[self.type]
+        for k in need:
+            if getattr(self, k) is None:
+                raise ValueError(f"a {self.type} structure needs {k}")
+        if len(self.direction) != 3 or math.hypot(*self.direction) == 0:
+            raise ValueError("direction must be a non-zero 3-vector")
+        return self
+
+
+class LoadSpec(_Strict):
+    """What drives the structure."""
+
+    type: Literal["harmonic_force", "base_harmonic", "sine_sweep", "recorded_force", "recorded_base",
+                  "free_decay"]
+    amplitude: float | None = None
+    frequency_hz: float | None = Field(default=None, gt=0)
+    start_hz: float | None = Field(default=None, gt=0)
+    end_hz: float | None = Field(default=None, gt=0)
+    at_x_m: float | None = Field(default=None, ge=0)
+    dof: int | None = None
+    recorded_csv: str | None = None
+    initial_displacement_m: float | None = None
+    initial_mode: int = Field(default=1, ge=1)
+
+    @model_validator(mode="after")
+    def _check(self):
+        if self.type in ("harmonic_force", "base_harmonic") and (self.amplitude is None or self.frequency_hz is None):
+            raise ValueError(f"a {self.type} load needs amplitude and frequency_hz")
+        if self.type == "sine_sweep" and (self.amplitude is None or self.start_hz is None or self.end_hz is None):
+            raise ValueError("a sine_sweep load needs amplitude, start_hz and end_hz")
+        if self.type.startswith("recorded") and not self.recorded_csv:
+            raise ValueError(f"a {self.type} load needs recorded_csv")
+        if self.type == "free_decay" and self.initial_displacement_m is None:
+            raise ValueError("a free_decay load needs initial_displacement_m")
+        return self
+
+
 class SimulationSpec(_Strict):
     """Time stepping and counting."""
 
@@ -253,10 +324,22 @@ class Case(_Strict):
     container: ContainerSpec
     contact: ContactSpec
     filling: FillingSpec
-    motion: MotionSpec
+    motion: MotionSpec | None = None
+    structure: StructureSpec | None = None
+    load: LoadSpec | None = None
     simulation: SimulationSpec = Field(default_factory=SimulationSpec)
     output: OutputSpec = Field(default_factory=OutputSpec)
     base_dir: str = Field(default=".", exclude=True)
+
+    @model_validator(mode="after")
+    def _motion_or_structure(self):
+        if self.structure is None and self.motion is None:
+            raise ValueError("give motion (prescribed) or structure and load (coupled)")
+        if self.structure is not None and self.load is None:
+            raise ValueError("a structure needs a load")
+        if self.structure is not None and self.motion is not None and self.motion.type not in ("rotation",):
+            raise ValueError("with a structure, motion may only add a rotation (type = 'rotation')")
+        return self
 
 
 def _format_error(err: ValidationError) -> str:

@@ -27,7 +27,7 @@ from .case import RANDOM_CLOSE_PACKING, Case, CaseError
 from .contact import LINEAR, NORMAL_MODELS, pair_parameters
 from .containers import Annulus, Box, Container, Cylinder
 from .filling import FillError, place
-from .integrator import MOTION_HARMONIC, MOTION_NONE, MOTION_TABLE, container_translation
+from .integrator import MOTION_COUPLED, MOTION_HARMONIC, MOTION_NONE, MOTION_TABLE, container_translation
 from .ledger import L_WORK_IN, MECHANISMS, N_LEDGER, N_STATE, S_ELASTIC, S_GRAV, S_KIN_ROT, S_KIN_TRANS, cycle_energies
 from .materials import Material, effective_modulus, effective_shear_modulus, rayleigh_time_step
 from .model import DamperModel, Motion, Samples, SimulationError, State, advance
@@ -236,8 +236,14 @@ def build(case: Case) -> Built:
             raise CaseError(f"simulation.dt_fraction: {sim.dt_fraction} is above 1, beyond the "
                             f"stability estimate {stable:.4g} s")
         target = sim.dt_fraction * stable
-    motion = _motion(case)
-    sample_s = motion.period_s / sim.samples_per_cycle
+    if case.structure is not None:
+        # coupled: the container follows the structure; one ledger "cycle" is the whole run
+        rot = case.motion.rotation_rpm * 2.0 * math.pi / 60.0 if case.motion else 0.0
+        motion = Motion(MOTION_COUPLED, rotation_rad_s=rot, period_s=case.structure.duration_s)
+        sample_s = case.structure.sample_s
+    else:
+        motion = _motion(case)
+        sample_s = motion.period_s / sim.samples_per_cycle
     steps_per_sample = max(1, math.ceil(sample_s / target - 1e-9))
     dt = sample_s / steps_per_sample
 
@@ -301,6 +307,9 @@ def simulate(case: Case, progress: Callable[[float, float, int], None] | None = 
     """
     t_start = time.perf_counter()
     built = build(case)
+    if case.structure is not None:
+        from .coupling import simulate_coupled
+        return simulate_coupled(built, progress, t_start)
     model = built.model
     st = State.initial(model, built.positions_m)
     info = settle(built, st)
@@ -374,11 +383,13 @@ def _snapshot(model: DamperModel, st: State, disp: np.ndarray) -> Snapshot:
                     np.asarray(disp, float).copy(), model.motion.rotation_rad_s * t)
 
 
-def _summary(built: Built, s: Samples, info: dict, steps_exc: int, loop_s: float, wall_s: float) -> dict:
+def _summary(built: Built, s: Samples, info: dict, steps_exc: int, loop_s: float, wall_s: float,
+             cycles: tuple | None = None) -> dict:
+    """The summary dict; ``cycles`` = (warm-up, counted, samples per cycle) overrides the case's."""
     case, model = built.case, built.model
     sim = case.simulation
-    spc = sim.samples_per_cycle
-    b = np.arange(sim.warmup_cycles, sim.warmup_cycles + sim.counted_cycles + 1) * spc
+    warm, counted, spc = cycles or (sim.warmup_cycles, sim.counted_cycles, sim.samples_per_cycle)
+    b = np.arange(warm, warm + counted + 1) * spc
     cyc = cycle_energies(s.ledger_J, s.state_J, b)
     e = cyc.dissipated_J
     per = cyc.by_ledger_J.mean(axis=0)
@@ -390,7 +401,7 @@ def _summary(built: Built, s: Samples, info: dict, steps_exc: int, loop_s: float
     mo = case.motion
     efficiency = None
     gamma = None
-    if mo.type == "harmonic" and mo.amplitude_m > 0:
+    if mo is not None and mo.type == "harmonic" and mo.amplitude_m > 0:
         om = 2 * math.pi * mo.frequency_hz
         efficiency = total / (0.5 * m_total * (mo.amplitude_m * om) ** 2)
         g = float(np.linalg.norm(model.gravity_m_s2))
@@ -417,8 +428,8 @@ def _summary(built: Built, s: Samples, info: dict, steps_exc: int, loop_s: float
         "settled": info["settled"],
         "settle_s": info["settle_s"],
         "settle_dissipated_J": info["settle_dissipated_J"],
-        "warmup_cycles": sim.warmup_cycles,
-        "cycles_counted": sim.counted_cycles,
+        "warmup_cycles": warm,
+        "cycles_counted": counted,
         "cycle_s": model.motion.period_s,
         "energy_per_cycle_J": total,
         "energy_per_cycle_std_J": float(e.std(ddof=1)) if e.size > 1 else 0.0,

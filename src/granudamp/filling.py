@@ -172,12 +172,12 @@ def place(container: Container, radii: np.ndarray, cavity_of: np.ndarray, layout
         if sel.size == 0:
             continue
         r = radii[sel]
-        if not _fits_at_all(cav, float(r.max()), rng):
-            raise FillError(f"particles.radius_m: spheres of radius {r.max():g} m are larger than "
-                            f"cavity {k} of the {container.kind} container")
         if layout == "grid":
             pos[sel] = _grid(cav, r, sel.size, grid_counts, grid_gap_m)
             continue
+        if not _fits_at_all(cav, float(r.max()), rng):
+            raise FillError(f"particles.radius_m: spheres of radius {r.max():g} m are larger than "
+                            f"cavity {k} of the {container.kind} container")
         ptype = prim_type[cav_start[k]:cav_start[k + 1]]
         pdata = prim_data[cav_start[k]:cav_start[k + 1]]
         order = np.argsort(-r, kind="stable")  # large spheres first

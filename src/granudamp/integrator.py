@@ -53,6 +53,12 @@ from .neighbours import build_pairs
 MOTION_NONE = 0
 MOTION_HARMONIC = 1
 MOTION_TABLE = 2
+MOTION_COUPLED = 3   # the container follows a structure integrated in step (modal coordinates)
+
+# rows of the structure arrays of a coupled run (see structures.modal_model)
+SM_OMEGA, SM_ZETA, SM_PHI_ATTACH, SM_PHI_LOAD = 0, 1, 2, 3
+SS_Q, SS_QD, SS_QA, SS_FD = 0, 1, 2, 3            # modal state: q, q', q'', damping force
+SA_W_LOAD, SA_D_STRUCT, SA_W_PARTICLES, SA_F_OLD, SA_G_OLD = 0, 1, 2, 3, 4
 
 STATUS_OK = 0
 STATUS_NAN = 1
@@ -318,17 +324,81 @@ def compute_forces(x, v, w, f, tq, vp, wp, nb_start, nb_j, nb_xi, wall_xi, nprim
 
 
 @njit(cache=True)
+def _load_at(sload, t):
+    """Base displacement, base velocity and load value at t (linear interpolation)."""
+    tt = sload[0]
+    m = tt.shape[0]
+    if t <= tt[0]:
+        return sload[2, 0], sload[3, 0], sload[1, 0]
+    if t >= tt[m - 1]:
+        return sload[2, m - 1], sload[3, m - 1], sload[1, m - 1]
+    k = np.searchsorted(tt, t) - 1
+    u = (t - tt[k]) / (tt[k + 1] - tt[k])
+    return ((1 - u) * sload[2, k] + u * sload[2, k + 1], (1 - u) * sload[3, k] + u * sload[3, k + 1],
+            (1 - u) * sload[1, k] + u * sload[1, k + 1])
+
+
+@njit(cache=True)
+def _coupled_position(smodal, sstate, sload, saxis, t):
+    """Container translation of a coupled run: (phi_attach . q + u_base) along the axis."""
+    ub, _vb, _g = _load_at(sload, t)
+    u = ub
+    for kk in range(smodal.shape[1]):
+        u += smodal[SM_PHI_ATTACH, kk] * sstate[SS_Q, kk]
+    return u * saxis[0], u * saxis[1], u * saxis[2]
+
+
+@njit(cache=True)
+def _structure_kick(smodal, sstate, sacc, fz, g, dt):
+    """Second half kick of the modal coordinates with the new forces; energy booking.
+
+    ``fz`` is the force of the particles on the container along the axis this
+    step, ``g`` the load value.  Books (trapezoid over the step, with the
+    half-step modal velocities) the load's work, the modal damping and the
+    particles' work on the structure.
+    """
+    half = 0.5 * dt
+    g_old = sacc[SA_G_OLD]
+    f_old = sacc[SA_F_OLD]
+    for kk in range(smodal.shape[1]):
+        om = smodal[SM_OMEGA, kk]
+        qd = sstate[SS_QD, kk]   # half-step velocity
+        fd = -2.0 * smodal[SM_ZETA, kk] * om * qd
+        pa = smodal[SM_PHI_ATTACH, kk]
+        pl = smodal[SM_PHI_LOAD, kk]
+        sacc[SA_W_LOAD] += 0.5 * (g_old + g) * pl * qd * dt
+        sacc[SA_D_STRUCT] -= 0.5 * (sstate[SS_FD, kk] + fd) * qd * dt
+        sacc[SA_W_PARTICLES] += 0.5 * (f_old + fz) * pa * qd * dt
+        acc = fd - om * om * sstate[SS_Q, kk] + pa * fz + pl * g
+        sstate[SS_QA, kk] = acc
+        sstate[SS_FD, kk] = fd
+        sstate[SS_QD, kk] = qd + half * acc
+    sacc[SA_G_OLD] = g
+    sacc[SA_F_OLD] = fz
+
+
+@njit(cache=True)
 def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max,
                 radius, mass, inertia, cavity, prim_type, prim_data, cav_start,
                 model, no_tension, pp_par, pw_par, gravity,
                 mtype, mpar, tab_t, tab_x, tab_v, rot_omega,
                 dt, step0, n_windows, steps_per_window, skin, ledger,
-                out_ledger, out_state, out_disp, out_vel, out_force):
+                out_ledger, out_state, out_disp, out_vel, out_force,
+                smodal, sstate, sload, saxis, sacc, out_modal):
     """Advance ``n_windows * steps_per_window`` steps from global step ``step0``.
 
     Time is ``t = step dt`` from the start of the excitation.  The state arrays
     (x, v, w, f, tq, x_ref, wall_xi, ledger) are updated in place; the Verlet
     list may be rebuilt and is returned.
+
+    With ``mtype == MOTION_COUPLED`` the container's translation along
+    ``saxis`` is ``phi_attach . q + u_base(t)``: the modal coordinates
+    (``sstate`` rows q, q', q'', damping force) are stepped by the same
+    velocity Verlet as the spheres, driven by the load ``phi_load g(t)`` and
+    by the force of the particles on the container; ``sload`` rows are the
+    load table t, g(t), u_base(t), v_base(t).  ``sacc`` accumulates the load's
+    work, the structure's damping and the particles' work on the structure
+    (trapezoidal, as the ledger).  Other motions ignore these arrays.
 
     Returns
     -------
@@ -351,7 +421,12 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
     fcont = np.zeros(3)
     vp = np.empty_like(v)
     wp = np.empty_like(w)
-    X0, X1, X2, _, _, _ = container_translation(mtype, mpar, tab_t, tab_x, tab_v, step * dt)
+    coupled = mtype == MOTION_COUPLED
+    nmodes = smodal.shape[1]
+    if coupled:
+        X0, X1, X2 = _coupled_position(smodal, sstate, sload, saxis, step * dt)
+    else:
+        X0, X1, X2, _, _, _ = container_translation(mtype, mpar, tab_t, tab_x, tab_v, step * dt)
     rebuilds = 0
     e_el = 0.0
     for win in range(n_windows):
@@ -381,7 +456,24 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
                         return nb_start, nb_j, nb_xi, win, STATUS_NAN, i, rebuilds, step
             step += 1
             t = step * dt
-            Y0, Y1, Y2, U0, U1, U2 = container_translation(mtype, mpar, tab_t, tab_x, tab_v, t)
+            if coupled:
+                # structure: half kick and drift of the modal coordinates
+                for kk in range(nmodes):
+                    sstate[SS_QD, kk] += half * sstate[SS_QA, kk]
+                    sstate[SS_Q, kk] += dt * sstate[SS_QD, kk]
+                Y0, Y1, Y2 = _coupled_position(smodal, sstate, sload, saxis, t)
+                ub, vb, g = _load_at(sload, t)
+                ua = vb
+                for kk in range(nmodes):
+                    ua += smodal[SM_PHI_ATTACH, kk] * (sstate[SS_QD, kk] + half * sstate[SS_QA, kk])
+                U0 = ua * saxis[0]
+                U1 = ua * saxis[1]
+                U2 = ua * saxis[2]
+                fb0 = fcont[0]
+                fb1 = fcont[1]
+                fb2 = fcont[2]
+            else:
+                Y0, Y1, Y2, U0, U1, U2 = container_translation(mtype, mpar, tab_t, tab_x, tab_v, t)
             V0 = (Y0 - X0) / dt
             V1 = (Y1 - X1) / dt
             V2 = (Y2 - X2) / dt
@@ -400,6 +492,10 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
                                   model, no_tension, pp_par, pw_par, gravity,
                                   X0, X1, X2, V0, V1, V2, U0, U1, U2, ct, st, rot_omega, dt, ledger,
                                   fcont)
+            if coupled:
+                fz = ((fcont[0] - fb0) * saxis[0] + (fcont[1] - fb1) * saxis[1]
+                      + (fcont[2] - fb2) * saxis[2])
+                _structure_kick(smodal, sstate, sacc, fz, g, dt)
             for i in range(n):
                 im = half / mass[i]
                 ii = half / inertia[i]
@@ -420,7 +516,21 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
         out_state[win, S_KIN_ROT] = kr
         out_state[win, S_GRAV] = pg
         out_state[win, S_ELASTIC] = e_el
-        Z0, Z1, Z2, U0, U1, U2 = container_translation(mtype, mpar, tab_t, tab_x, tab_v, step * dt)
+        if coupled:
+            Z0, Z1, Z2 = X0, X1, X2
+            _ub, ua, _g = _load_at(sload, step * dt)
+            for kk in range(nmodes):
+                ua += smodal[SM_PHI_ATTACH, kk] * sstate[SS_QD, kk]
+                out_modal[win, kk] = sstate[SS_Q, kk]
+                out_modal[win, nmodes + kk] = sstate[SS_QA, kk]
+                out_modal[win, 2 * nmodes + kk] = sstate[SS_QD, kk]
+            for j in range(3):
+                out_modal[win, 3 * nmodes + j] = sacc[j]
+            U0 = ua * saxis[0]
+            U1 = ua * saxis[1]
+            U2 = ua * saxis[2]
+        else:
+            Z0, Z1, Z2, U0, U1, U2 = container_translation(mtype, mpar, tab_t, tab_x, tab_v, step * dt)
         out_disp[win, 0] = Z0
         out_disp[win, 1] = Z1
         out_disp[win, 2] = Z2

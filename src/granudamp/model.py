@@ -44,6 +44,34 @@ class Motion:
     table_v_m_s: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)))
     rotation_rad_s: float = 0.0
     period_s: float = 1.0
+    coupling: "Coupling | None" = None
+
+
+@dataclass
+class Coupling:
+    """A structure integrated in step with the spheres (``MOTION_COUPLED``).
+
+    Attributes
+    ----------
+    modal : ndarray (4, k)
+        Rows omega (rad/s), zeta, phi at the attachment DOF, load participation.
+    state : ndarray (4, k)
+        Rows q, q', q'' and the modal damping force (mutated).
+    load : ndarray (4, m)
+        Rows t (s), load value g(t) (N, or m/s^2 for base excitation), base
+        displacement (m) and base velocity (m/s).
+    axis : ndarray (3,)
+        Direction of the structure's motion at the attachment (the damper's axis).
+    acc : ndarray (5,)
+        Load work, structural damping, particles' work on the structure (J),
+        and the previous particle force and load value (mutated).
+    """
+
+    modal: np.ndarray
+    state: np.ndarray
+    load: np.ndarray
+    axis: np.ndarray
+    acc: np.ndarray = field(default_factory=lambda: np.zeros(5))
 
 
 @dataclass
@@ -169,6 +197,11 @@ class Samples:
     container_displacement_m: np.ndarray
     container_velocity_m_s: np.ndarray
     force_on_container_n: np.ndarray
+    modal: np.ndarray | None = None
+    structure_J: np.ndarray | None = None
+
+    FIELDS = ("time_s", "ledger_J", "state_J", "container_displacement_m", "container_velocity_m_s",
+              "force_on_container_n")
 
     @classmethod
     def empty(cls) -> "Samples":
@@ -179,9 +212,11 @@ class Samples:
     def concat(cls, parts: list["Samples"]) -> "Samples":
         if not parts:
             return cls.empty()
-        return cls(*[np.concatenate([getattr(p, k) for p in parts]) for k in
-                     ("time_s", "ledger_J", "state_J", "container_displacement_m",
-                      "container_velocity_m_s", "force_on_container_n")])
+        out = cls(*[np.concatenate([getattr(p, k) for p in parts]) for k in cls.FIELDS])
+        if all(p.modal is not None for p in parts):
+            out.modal = np.concatenate([p.modal for p in parts])
+            out.structure_J = np.concatenate([p.structure_J for p in parts])
+        return out
 
 
 class SimulationError(RuntimeError):
@@ -218,6 +253,14 @@ def advance(model: DamperModel, state: State, n_windows: int, steps_per_window: 
     out_force = np.zeros((n_windows, 3))
     kind = m.kind if moving else MOTION_NONE
     rot = m.rotation_rad_s if moving else 0.0
+    cp = m.coupling
+    if cp is not None and moving:
+        smodal, sstate, sload, saxis, sacc = cp.modal, cp.state, cp.load, cp.axis, cp.acc
+        out_modal = np.zeros((n_windows, 3 * smodal.shape[1] + 3))
+    else:
+        smodal, sstate, sload = np.zeros((4, 0)), np.zeros((4, 0)), np.zeros((4, 2))
+        sload[0, 1] = 1.0
+        saxis, sacc, out_modal = np.zeros(3), np.zeros(5), np.zeros((n_windows, 0))
     res = run_windows(state.x_m, state.v_m_s, state.w_rad_s, state.f_n, state.t_nm,
                       state.nb_start, state.nb_j, state.nb_xi, state.x_ref_m, state.wall_xi,
                       model.nprim_max, model.radius_m, model.mass_kg, model.inertia_kg_m2,
@@ -226,7 +269,7 @@ def advance(model: DamperModel, state: State, n_windows: int, steps_per_window: 
                       model.gravity_m_s2, kind, m.params, m.table_t_s, m.table_x_m, m.table_v_m_s,
                       rot, model.dt_s, state.step if moving else 0, n_windows, steps_per_window,
                       model.skin_m, state.ledger_J, out_ledger, out_state, out_disp, out_vel,
-                      out_force)
+                      out_force, smodal, sstate, sload, saxis, sacc, out_modal)
     state.nb_start, state.nb_j, state.nb_xi, done, status, bad, _rebuilds, at_step = res
     t0 = state.step if moving else 0
     times = (t0 + steps_per_window * np.arange(1, done + 1)) * model.dt_s
@@ -234,6 +277,10 @@ def advance(model: DamperModel, state: State, n_windows: int, steps_per_window: 
         state.step += done * steps_per_window
     samples = Samples(times, out_ledger[:done], out_state[:done], out_disp[:done], out_vel[:done],
                       out_force[:done])
+    if cp is not None and moving:
+        k3 = 3 * smodal.shape[1]
+        samples.modal = out_modal[:done, :k3]      # q, q'', q' of every retained mode
+        samples.structure_J = out_modal[:done, k3:]  # load work, damping, particles' work
     if status != 0:
         t_fail = at_step * model.dt_s
         phase = "" if moving else " while settling"

@@ -15,6 +15,9 @@ the container over the window ending at the sample
 ``dissipated_total``, and the state energies ``kinetic_translational``,
 ``kinetic_rotational``, ``kinetic``, ``gravitational``, ``elastic``
 ``/particles/radius_m``, ``/particles/mass_kg`` (n,)
+``/structure/*`` (coupled runs): ``time_s``, ``displacement_m`` and
+``acceleration_m_s2`` (m, 2) at the attachment and response DOFs, the same for
+the bare structure (``bare_*``), ``structure_energy_J``.
 Root attributes: ``case`` (JSON of the resolved case), ``granudamp_version``,
 ``dt_s``, ``samples_per_cycle``, ``warmup_cycles``, ``counted_cycles``.
 """
@@ -116,8 +119,19 @@ def write_result(result: Result, out_dir: Path, plots: bool = True) -> Path:
                          _attrs(result.case, result.summary["dt_s"], result.samples_per_cycle,
                                 result.warmup_cycles, result.counted_cycles),
                          result.radius_m, result.mass_kg)
+        structure = getattr(result, "structure", None)
+        if structure is not None:
+            with h5py.File(stage.path / "timeseries.h5", "a") as h5:
+                g = h5.create_group("structure")
+                for k, v in structure.items():
+                    if k != "labels":
+                        g[k] = v
+                g.attrs["columns"] = ",".join(structure["labels"])
         if plots:
             write_plots(result, stage.path)
+            if structure is not None:
+                from .coupling import write_structure_plots
+                write_structure_plots(result, stage.path)
         if result.snapshots:
             write_vtk_series(result, stage.path / "vtk")
     except BaseException:

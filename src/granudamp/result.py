@@ -63,6 +63,9 @@ class Result:
     summary : dict
         The ``summary.json`` content.
     snapshots : list of Snapshot
+    structure : dict or None
+        Coupled runs: response series of the structure with and without the
+        damper (see :mod:`granudamp.coupling`).
     """
 
     case_name: str
@@ -77,6 +80,7 @@ class Result:
     counted_cycles: int
     summary: dict
     snapshots: list = field(default_factory=list)
+    structure: dict | None = None
 
     @property
     def counted_slice(self) -> slice:

@@ -1,0 +1,109 @@
+"""Coupled runs: added mass, closed-form SDOF response, energy balance, bad input."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import granudamp
+from granudamp import CaseError
+
+LOCKED = Path(__file__).parent / "data" / "sdof_locked.toml"
+
+
+def _zero_crossing_frequency(t, u):
+    z = np.flatnonzero((u[:-1] < 0) & (u[1:] >= 0))
+    tz = t[z] - u[z] * (t[z + 1] - t[z]) / (u[z + 1] - u[z])
+    return 1.0 / np.mean(np.diff(tz))
+
+
+@pytest.fixture(scope="module")
+def locked():
+    return granudamp.simulate(granudamp.load_case(LOCKED))
+
+
+def test_locked_particles_act_as_added_mass(locked):
+    # Given a sphere that fits its box exactly, on a 4 kg / 5 kN/m oscillator with a 1 kg container
+    d = locked.structure
+    mp = 7850 * 4 / 3 * math.pi * 0.01 ** 3
+    # Then the free decay oscillates at sqrt(k / (m + m_container + m_particles))
+    f = _zero_crossing_frequency(d["time_s"], d["displacement_m"][:, 0])
+    assert f == pytest.approx(math.sqrt(5000 / (5.0 + mp)) / (2 * math.pi), rel=2e-4)
+    # the bare structure (no damper at all) at sqrt(k / m)
+    fb = _zero_crossing_frequency(d["time_s"], d["bare_displacement_m"][:, 0])
+    assert fb == pytest.approx(math.sqrt(5000 / 4.0) / (2 * math.pi), rel=2e-4)
+    s = locked.summary
+    assert s["structure_modes_hz"][0] == pytest.approx(math.sqrt(5000 / 5.0) / (2 * math.pi))
+    # nothing slips, so nothing is added to the damping; the coupled books close
+    assert abs(s["added_damping_ratio"]) < 1e-4
+    assert s["coupled_energy_balance_residual"] < 1e-6
+
+
+def test_sdof_forced_response_matches_closed_form():
+    # Given an SDOF with 2 % damping driven from rest at 0.8 of its natural frequency, no particles
+    # (one sphere locked in the container adds a known mass)
+    case = granudamp.load_case(LOCKED, ["load.type='harmonic_force'", "load.amplitude=10.0",
+                                        "load.frequency_hz=4.0", "load.initial_displacement_m=",
+                                        "structure.damping_ratio=0.02", "structure.duration_s=3.0"])
+    r = granudamp.simulate(case)
+    d = r.structure
+    t = d["time_s"]
+    m, k, zeta, f0, om = 4.0, 5000.0, 0.02, 10.0, 2 * math.pi * 4.0
+    # bare structure: exact response from rest (steady state + free transient)
+    wn = math.sqrt(k / m)
+    wd = wn * math.sqrt(1 - zeta ** 2)
+    r_ = om / wn
+    amp = f0 / k / math.hypot(1 - r_ ** 2, 2 * zeta * r_)
+    ph = math.atan2(2 * zeta * r_, 1 - r_ ** 2)
+    xp = amp * np.sin(om * t - ph)
+    vp0 = amp * om * math.cos(-ph)
+    x0p = amp * math.sin(-ph)
+    a_ = -x0p
+    b_ = (-vp0 + zeta * wn * a_) / wd
+    exact = xp + np.exp(-zeta * wn * t) * (a_ * np.cos(wd * t) + b_ * np.sin(wd * t))
+    assert np.max(np.abs(d["bare_displacement_m"][:, 0] - exact)) < 1e-3 * np.max(np.abs(exact))
+
+
+def test_bare_structure_against_itself_is_exactly_one(locked):
+    from granudamp.coupling import _rms
+    a = locked.structure["bare_acceleration_m_s2"][:, 1]
+    assert _rms(a) / _rms(a.copy()) == 1.0
+
+
+def test_cable_case_runs_a_little_and_its_modes_follow_string_theory():
+    r = granudamp.simulate(granudamp.load_case("CABLE", ["structure.duration_s=0.05", "filling.settle_max_s=0.02",
+                                                         "filling.settle_min_s=0.02"]))
+    s = r.summary
+    assert s["structure_modes_bare_hz"][:3] == pytest.approx([1.747, 3.494, 5.241], rel=0.005)
+    assert s["structure_modes_hz"][0] < s["structure_modes_bare_hz"][0]   # the container's mass
+    assert s["coupled_energy_balance_residual"] < 0.01
+    assert r.structure["acceleration_m_s2"].shape == (50, 2)
+
+
+@pytest.mark.parametrize("overrides,message", [
+    (["structure.attach_dof=7", "structure.type='matrices'", "structure.matrices='none.npz'"],
+     "structure.matrices: file"),
+    (["load.type='harmonic_force'", "load.amplitude=1.0", "load.frequency_hz=1.0", "load.dof=3",
+      "load.initial_displacement_m="], "load.at_x_m: DOF 3 does not exist"),
+    (["structure.stiffness_n_m=1e14"], "structure: its lowest mode"),
+    (["load.type='sine_sweep'"], "load: a sine_sweep load needs amplitude"),
+])
+def test_bad_coupled_input(overrides, message):
+    with pytest.raises(CaseError) as info:
+        granudamp.simulate(granudamp.load_case(LOCKED, overrides))
+    assert str(info.value).startswith(message), str(info.value)
+
+
+def test_cli_writes_response_plots(tmp_path):
+    out = tmp_path / "o"
+    res = subprocess.run([sys.executable, "-m", "granudamp", "run", str(LOCKED), "--out", str(out), "--quiet",
+                          "--set", "structure.duration_s=1.0"], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert {"structure_modes_hz", "normalized_response", "windowed_normalized_response",
+            "added_damping_ratio"} <= set(s)
+    assert (out / "response.png").read_bytes()[:4] == b"\x89PNG"
