@@ -66,7 +66,7 @@ def test_unknown_case_and_broken_toml(tmp_path):
 def test_embedded_cases_load_by_name_and_code():
     names = embedded_cases()
     assert set(names) == {"floor_tile", "ring_cable", "pipe_clamp", "aircraft_pipe_clamp", "shaft",
-                          "cable_ring_damper", "pipe_cantilever", "shaft_rig"}
+                          "cable_ring_damper", "cable_ring_damper_20hz", "pipe_cantilever", "shaft_rig"}
     for name in names:
         case = load_case(name)
         assert load_case(case.code).name == name

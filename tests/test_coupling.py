@@ -107,3 +107,23 @@ def test_cli_writes_response_plots(tmp_path):
     assert {"structure_modes_hz", "normalized_response", "windowed_normalized_response",
             "added_damping_ratio"} <= set(s)
     assert (out / "response.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_sine_sweep_frequency_response_peaks_at_the_modes():
+    case = granudamp.load_case(LOCKED, ["load.type='sine_sweep'", "load.amplitude=5.0", "load.start_hz=4.5",
+                                        "load.end_hz=7.0", "load.initial_displacement_m=",
+                                        "structure.damping_ratio=0.05", "structure.duration_s=10.0"])
+    s = granudamp.simulate(case).summary
+    frf = np.asarray(s["frequency_response"])
+    f_bare = frf[np.argmax(frf[:, 2]), 0]
+    f_damper = frf[np.argmax(frf[:, 1]), 0]
+    # the sweep passes the resonance a little late; the peaks sit near sqrt(k/m) and its loaded value
+    assert f_bare == pytest.approx(math.sqrt(5000 / 4.0) / (2 * math.pi), abs=0.35)
+    assert f_damper == pytest.approx(math.sqrt(5000 / 5.033) / (2 * math.pi), abs=0.35)
+    assert f_damper < f_bare
+
+
+def test_base_displacement_amplitude_sets_the_acceleration():
+    c = granudamp.load_case(LOCKED, ["load.type='base_harmonic'", "load.base_displacement_m=0.002",
+                                     "load.frequency_hz=3.0", "load.initial_displacement_m="])
+    assert c.load.amplitude == pytest.approx(0.002 * (2 * math.pi * 3.0) ** 2)

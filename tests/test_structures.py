@@ -79,3 +79,14 @@ def test_bad_matrices(tmp_path, m, k, dof, msg):
     np.savez(tmp_path / "bad.npz", M=m, K=k)
     with pytest.raises(StructureError, match=msg):
         from_matrices(tmp_path / "bad.npz", dof)
+
+
+def test_damping_matrix_and_rayleigh_give_modal_damping(tmp_path):
+    m = np.diag([2.0, 1.0])
+    k = np.array([[600.0, -200.0], [-200.0, 200.0]])
+    np.savez(tmp_path / "c.npz", M=m, K=k, C=0.4 * m)   # mass-proportional: zeta = 0.2 / w
+    mm = modal_model(from_matrices(tmp_path / "c.npz", 1), 0.0, 1e-4, 0, False, [0])
+    assert np.allclose(mm.zeta, 0.2 / mm.omega_rad_s)
+    np.savez(tmp_path / "r.npz", M=m, K=k)
+    mr = modal_model(from_matrices(tmp_path / "r.npz", 1, rayleigh=(0.4, 0.001)), 0.0, 1e-4, 0, False, [0])
+    assert np.allclose(mr.zeta, 0.5 * (0.4 / mr.omega_rad_s + 0.001 * mr.omega_rad_s))

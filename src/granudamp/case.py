@@ -268,6 +268,7 @@ class LoadSpec(_Strict):
     type: Literal["harmonic_force", "base_harmonic", "sine_sweep", "recorded_force", "recorded_base",
                   "free_decay"]
     amplitude: float | None = None
+    base_displacement_m: float | None = Field(default=None, gt=0)
     frequency_hz: float | None = Field(default=None, gt=0)
     start_hz: float | None = Field(default=None, gt=0)
     end_hz: float | None = Field(default=None, gt=0)
@@ -279,6 +280,10 @@ class LoadSpec(_Strict):
 
     @model_validator(mode="after")
     def _check(self):
+        if self.type == "base_harmonic" and self.base_displacement_m is not None and self.frequency_hz:
+            if self.amplitude is not None:
+                raise ValueError("give amplitude (base acceleration) or base_displacement_m, not both")
+            self.__dict__["amplitude"] = self.base_displacement_m * (2 * math.pi * self.frequency_hz) ** 2
         if self.type in ("harmonic_force", "base_harmonic") and (self.amplitude is None or self.frequency_hz is None):
             raise ValueError(f"a {self.type} load needs amplitude and frequency_hz")
         if self.type == "sine_sweep" and (self.amplitude is None or self.start_hz is None or self.end_hz is None):

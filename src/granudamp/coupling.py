@@ -244,6 +244,9 @@ def simulate_coupled(built, progress=None, t_start=None) -> Result:
     f_dom, amp_bare = dominant_amplitude(t, a_bare)
     _, amp_damp = dominant_amplitude(t, a_resp, f_dom)
     vrr = (amp_bare - amp_damp) / amp_bare if amp_bare > 0 else float("nan")
+    frf = None
+    if ld.type == "sine_sweep":
+        frf = sweep_response(t, a_resp, a_bare, ld, sp.duration_s)
     added = None
     if ld.type == "free_decay":
         added = log_decrement_damping(t, disp[:, 0]) - log_decrement_damping(t, disp_b[:, 0])
@@ -276,6 +279,7 @@ def simulate_coupled(built, progress=None, t_start=None) -> Result:
         "windowed_normalized_response": windowed,
         "dominant_frequency_hz": f_dom, "vibration_reduction_ratio": vrr,
         "added_damping_ratio": added,
+        "frequency_response": frf,
         "load_work_J": float(w_load), "structure_damping_J": float(d_struct),
         "particle_dissipation_J": float(dissipated_total(s.ledger_J[-1])),
         "coupled_energy_balance_residual": float(residual),
@@ -286,6 +290,29 @@ def simulate_coupled(built, progress=None, t_start=None) -> Result:
                   "labels": ["attachment", "response"]}
     return Result(case.name, case.model_dump(mode="json"), model.radius_m.copy(), model.mass_kg.copy(),
                   built.container, axis, s_full, n_samples, 0, 1, summary, [], structure=series_out)
+
+
+def sweep_response(t, a, a_bare, load, duration_s, n_windows: int = 40):
+    """Acceleration amplitude per newton over a linear sine sweep, with and without the damper.
+
+    The record is cut into windows; in each the sweep's mean frequency and the
+    peak-to-peak amplitude over two give one point of the frequency response.
+
+    Returns
+    -------
+    list of (frequency Hz, with damper m/s^2/N, bare m/s^2/N)
+    """
+    edges = np.linspace(0.0, duration_s, n_windows + 1)
+    rate = (load.end_hz - load.start_hz) / duration_s
+    out = []
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        sel = (t >= t0) & (t < t1)
+        if sel.sum() < 4:
+            continue
+        f = load.start_hz + rate * 0.5 * (t0 + t1)
+        out.append((float(f), float(np.ptp(a[sel]) / 2 / abs(load.amplitude)),
+                    float(np.ptp(a_bare[sel]) / 2 / abs(load.amplitude))))
+    return out
 
 
 def _initial_q(case, mm):

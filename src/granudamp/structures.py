@@ -20,7 +20,8 @@ Builders:
   stiffness (Hermite beam elements plus the tension's geometric stiffness).
 * :func:`beam` - Euler-Bernoulli Hermite elements, tube section from outer
   diameter and wall thickness, cantilever or pinned (the seed 003 pipe).
-* :func:`from_matrices` - M, K (and C) from ``.npz`` or MatrixMarket files.
+* :func:`from_matrices` - M, K (and C, or Rayleigh coefficients) from ``.npz``
+  or MatrixMarket files; C enters as modal damping ``phi_k^T C phi_k / (2 w_k)``.
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ class Structure:
     base_influence: np.ndarray
     rayleigh: tuple | None = None
     info: dict = field(default_factory=dict)
+    damping: np.ndarray | None = None
 
     @property
     def n_dof(self) -> int:
@@ -206,6 +208,7 @@ def from_matrices(path: Path, attach_dof: int, damping_ratio: float = 0.0, rayle
         if "M" not in d or "K" not in d:
             raise StructureError("structure.matrices: the .npz needs arrays M and K")
         m, k = np.asarray(d["M"], float), np.asarray(d["K"], float)
+        c = np.asarray(d["C"], float) if "C" in d else None
     else:
         from scipy.io import mmread
         pm, pk = path.with_name(path.stem + "_M.mtx"), path.with_name(path.stem + "_K.mtx")
@@ -214,13 +217,17 @@ def from_matrices(path: Path, attach_dof: int, damping_ratio: float = 0.0, rayle
         def dense(a):
             return np.asarray(a.todense() if hasattr(a, "todense") else a, float)
         m, k = dense(mmread(pm)), dense(mmread(pk))
+        pc = path.with_name(path.stem + "_C.mtx")
+        c = dense(mmread(pc)) if pc.exists() else None
     _check_pd("structure.matrices", m, k)
     if not 0 <= attach_dof < m.shape[0]:
         raise StructureError(f"structure.attach_dof: DOF {attach_dof} does not exist "
                              f"(the matrices have {m.shape[0]})")
+    if c is not None and c.shape != m.shape:
+        raise StructureError(f"structure.matrices: C has shape {c.shape}, M has {m.shape}")
     n = m.shape[0]
     return Structure("matrices", m, k, damping_ratio, int(attach_dof), np.arange(n, dtype=float),
-                     np.arange(n), np.ones(n), rayleigh)
+                     np.arange(n), np.ones(n), rayleigh, damping=c)
 
 
 @dataclass
@@ -269,6 +276,10 @@ def modal_model(s: Structure, container_mass_kg: float, dt_s: float, load_dof: i
     if s.rayleigh is not None:
         a, b = s.rayleigh
         zeta = 0.5 * (a / np.maximum(w, 1e-300) + b * w)
+    if s.damping is not None:
+        # modal damping from C (its off-diagonal modal terms are neglected: exact for
+        # proportional damping)
+        zeta = np.einsum("ik,ij,jk->k", phi, s.damping, phi) / (2.0 * np.maximum(w, 1e-300))
     if base_excitation:
         load = -phi.T @ (m @ s.base_influence)
     elif load_dof is not None:
