@@ -82,13 +82,8 @@ def load_table(load, duration_s: float, dt_s: float, base_dir: str = "."):
     """Rows t, g(t), base displacement, base velocity, sampled finely enough for the load."""
     kind = load.type
     if kind.startswith("recorded"):
-        path = Path(base_dir) / load.recorded_csv
-        if not path.exists():
-            raise CaseError(f"load.recorded_csv: file {str(path)!r} not found")
-        try:
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        except ValueError as exc:
-            raise CaseError(f"load.recorded_csv: cannot read {path.name}: {exc}") from None
+        from .engine import read_csv
+        data = read_csv(Path(base_dir) / load.recorded_csv, "load.recorded_csv")
         if data.shape[1] != 2 or data.shape[0] < 2 or np.any(np.diff(data[:, 0]) <= 0):
             raise CaseError("load.recorded_csv: need two columns (time_s, value) with increasing times")
         t, g = data[:, 0] - data[0, 0], data[:, 1]

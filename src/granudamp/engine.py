@@ -119,6 +119,16 @@ def _motion(case: Case) -> Motion:
                   period_s=m.cycle_s or float(t[-1] - t[0]))
 
 
+def read_csv(path: Path, key: str) -> np.ndarray:
+    """A numeric CSV with one header line, shape (rows, columns); bad files raise CaseError on ``key``."""
+    if not path.exists():
+        raise CaseError(f"{key}: file {str(path)!r} not found")
+    try:
+        return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as exc:
+        raise CaseError(f"{key}: cannot read {path.name}: {exc}") from None
+
+
 def read_recorded_motion(path: Path, direction: np.ndarray, remove_drift: bool = True):
     """Read an acceleration record and integrate it to velocity and displacement.
 
@@ -133,12 +143,7 @@ def read_recorded_motion(path: Path, direction: np.ndarray, remove_drift: bool =
     t_s : ndarray (m,), shifted to start at 0
     x_m, v_m_s : ndarray (m, 3)
     """
-    if not path.exists():
-        raise CaseError(f"motion.recorded_csv: file {str(path)!r} not found")
-    try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    except ValueError as exc:
-        raise CaseError(f"motion.recorded_csv: cannot read {path.name}: {exc}") from None
+    data = read_csv(path, "motion.recorded_csv")
     if data.shape[1] not in (2, 4) or data.shape[0] < 2:
         raise CaseError("motion.recorded_csv: need columns time_s and 1 or 3 accelerations, 2+ rows")
     t = data[:, 0] - data[0, 0]
