@@ -28,8 +28,9 @@ def test_point_mass_at_midspan_follows_the_transcendental_equation():
 
 def test_string_with_bending_stiffness_is_stiffer_and_tends_to_the_string():
     plain = taut_string(100.0, 3.162e6, 25.9, n_elements=50).natural_frequencies_hz(count=1)[0]
-    tiny = taut_string(100.0, 3.162e6, 25.9, n_elements=50, bending_stiffness_n_m2=1.0).natural_frequencies_hz(count=1)[0]
-    stiff = taut_string(100.0, 3.162e6, 25.9, n_elements=50, bending_stiffness_n_m2=1e9).natural_frequencies_hz(count=1)[0]
+    def f1(ei):
+        return taut_string(100.0, 3.162e6, 25.9, n_elements=50, bending_stiffness_n_m2=ei).natural_frequencies_hz(1)[0]
+    tiny, stiff = f1(1.0), f1(1e9)
     assert tiny == pytest.approx(plain, rel=1e-3) and stiff > 1.01 * plain
 
 

@@ -17,9 +17,9 @@ TINY_SET = ('set = { "filling.count" = 8, "simulation.warmup_cycles" = 0, "simul
             '"simulation.samples_per_cycle" = 20, "filling.settle_max_s" = 0.01, "filling.settle_min_s" = 0.0 }')
 
 
-def write_study(folder: Path, axes: str, name="tiny", extra="") -> Path:
+def write_study(folder: Path, axes: str, name="tiny", extra="", set_line=TINY_SET) -> Path:
     p = folder / f"{name}.toml"
-    p.write_text(f'name = "{name}"\nbase = "ring_cable"\n{extra}\n{TINY_SET}\n{axes}\n')
+    p.write_text(f'name = "{name}"\nbase = "ring_cable"\n{extra}\n{set_line}\n{axes}\n')
     return p
 
 
@@ -135,6 +135,9 @@ def test_embedded_studies_load_in_both_sizes(name):
     ('[[axes]]\nkey = "motion.amplitude_m"\nvalues = []', "motion.amplitude_m: empty axis"),
     ('[[axes]]\nkey = "filling.count"\nvalues = [3.5]', "filling.count:"),
     ('axes = []', "axes: a study needs at least one axis"),
+    ('[[axes]]\nkey = "fill_ratio_by_count"\nvalues = ["x"]', "fill_ratio_by_count: expected a number"),
+    ('[[axes]]\nkey = "motion.frequency_hz"\nvalues = [1.0]\n[[axes]]\nkey = "motion.frequency_hz"\nvalues = [2.0]',
+     "axes: the same key appears twice"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, axes, message):
     p = write_study(tmp_path, axes)
@@ -143,6 +146,13 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, axes, message):
     assert rc == 2
     assert err.count("\n") == 1 and err.startswith(f"granudamp: error: {message}")
     assert not (tmp_path / "out").exists()
+
+
+def test_unknown_base_case_is_exit_2(tmp_path, capsys):
+    p = tmp_path / "s.toml"
+    p.write_text('name = "s"\nbase = "no_such_case"\n[[axes]]\nkey = "motion.frequency_hz"\nvalues = [1.0]\n')
+    assert sweep_main(["sweep", str(p), "--quiet"]) == 2
+    assert capsys.readouterr().err.startswith("granudamp: error: base: no file or embedded case named")
 
 
 def test_unreachable_scheduler_is_exit_2_quickly(tmp_path, capsys):
@@ -186,7 +196,7 @@ def test_dask_local_cluster_gives_the_same_table(local_table, tmp_path):
 
 
 def test_rerun_skips_finished_rows(local_table, tmp_path):
-    s, df = local_table
+    s, _ = local_table
     out = tmp_path / "again"
     studies.run_study(s, out, workers=0)
     mtimes = {f.name: f.stat().st_mtime_ns for f in (out / "rows").iterdir()}
@@ -218,7 +228,10 @@ def test_killed_runner_resumes_with_nothing_lost_or_repeated(tmp_path):
 key = "motion.frequency_hz"
 values = [20.0, 22.0, 24.0, 26.0, 28.0, 30.0]
 """
-    p = write_study(tmp_path, axes)
+    # runs long enough (a few tenths of a second) that the runner is caught part-way
+    slower = TINY_SET.replace('"filling.count" = 8', '"filling.count" = 20').replace(
+        '"simulation.counted_cycles" = 1', '"simulation.counted_cycles" = 3')
+    p = write_study(tmp_path, axes, set_line=slower)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "granudamp.study_commands", "sweep", str(p), "--out", str(out),
            "--workers", "1", "--no-plots", "--quiet"]
@@ -227,7 +240,7 @@ values = [20.0, 22.0, 24.0, 26.0, 28.0, 30.0]
     t0 = time.time()
     try:
         while time.time() - t0 < 60:
-            if rows.exists() and len(list(rows.glob("*.parquet"))) >= 2:
+            if rows.exists() and len(list(rows.glob("*.parquet"))) >= 1:
                 break
             if proc.poll() is not None:
                 break
@@ -236,8 +249,8 @@ values = [20.0, 22.0, 24.0, 26.0, 28.0, 30.0]
         os.killpg(proc.pid, signal.SIGKILL)   # the runner and its worker, mid-study
         proc.wait()
     before = {f.name: f.stat().st_mtime_ns for f in rows.glob("*.parquet")}
-    assert 2 <= len(before) < 6
-    rc = subprocess.run(cmd, timeout=120).returncode
+    assert 1 <= len(before) < 6
+    rc = subprocess.run(cmd, timeout=120, check=False).returncode
     assert rc == 0
     df = studies.read_results(out)
     s = studies.load_study(p)

@@ -40,6 +40,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--quiet", action="store_true", help="print only the final summary table")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     sub.add_parser("cases", help="list the embedded cases")
+    from .study_commands import add_parsers as _study_parsers
+    _study_parsers(sub)
     v = sub.add_parser("validate", help="run the verification suite")
     v.add_argument("--quick", action="store_true", help="contact-level problems and three quick dampers")
     v.add_argument("--peers", action="store_true", help="also run LIGGGHTS and YADE on the reference cases")
@@ -196,6 +198,9 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_cases()
         if args.command == "run":
             return _cmd_run(args)
+        if args.command in ("sweep", "plot"):
+            from .study_commands import run as _run_study_command
+            return _run_study_command(args)
         if args.command == "validate":
             return _cmd_validate(args)
         if args.command in analytic_commands.COMMANDS:

@@ -38,13 +38,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .ledger import L_WORK_IN, MECHANISMS, cycle_energies
+from .ledger import MECHANISMS, cycle_energies
 
 __all__ = [
-    "SteadyState", "FirstHarmonic", "steady_state", "cycle_dissipation", "energy_per_cycle",
-    "efficiency", "collision_share", "first_harmonic", "equivalent_mass_damping",
-    "equivalent_viscous_coefficient", "equivalent_coulomb_coefficient", "loss_factor",
-    "damping_force", "harmonic_parameters", "relative_motion", "summary_metrics",
+    "FirstHarmonic",
+    "SteadyState",
+    "collision_share",
+    "cycle_dissipation",
+    "damping_force",
+    "efficiency",
+    "energy_per_cycle",
+    "equivalent_coulomb_coefficient",
+    "equivalent_mass_damping",
+    "equivalent_viscous_coefficient",
+    "first_harmonic",
+    "harmonic_parameters",
+    "loss_factor",
+    "relative_motion",
+    "steady_state",
+    "summary_metrics",
 ]
 
 
@@ -112,7 +124,7 @@ def steady_state(energies_J, rel_tol: float = 0.05, min_cycles: int = 2) -> Stea
     if e.ndim != 1 or e.size == 0:
         raise ValueError("energies_J must be a non-empty 1-D array")
     min_cycles = max(1, min(int(min_cycles), e.size))
-    for s in range(0, e.size - min_cycles + 1):
+    for s in range(e.size - min_cycles + 1):
         tail = e[s:]
         mean, std, sem = _stats(tail)
         scale = abs(mean)
@@ -281,7 +293,8 @@ def first_harmonic(time_s, signal, frequency_hz, phase_rad: float = 0.0) -> tupl
     return float(coef[0]), float(coef[1]), float(coef[2])
 
 
-def equivalent_mass_damping(time_s, force_n, amplitude_m, frequency_hz, phase_rad: float = 0.0) -> FirstHarmonic:
+def equivalent_mass_damping(time_s, force_n, amplitude_m, frequency_hz, phase_rad: float = 0.0,
+                            window_s: float = 0.0) -> FirstHarmonic:
     """Equivalent mass and viscous damping from the damping-force history.
 
     Parameters
@@ -292,6 +305,10 @@ def equivalent_mass_damping(time_s, force_n, amplitude_m, frequency_hz, phase_ra
         Force of the particles on the container along the excitation axis, N.
     amplitude_m, frequency_hz, phase_rad : float
         The container motion ``x = A sin(2 pi f t + phi)``.
+    window_s : float
+        When each force sample is the mean over a window of this length
+        centred on its time (as the engine's samples are), the first harmonic
+        is divided by ``sinc`` of the window to undo the averaging.
 
     Returns
     -------
@@ -299,6 +316,9 @@ def equivalent_mass_damping(time_s, force_n, amplitude_m, frequency_hz, phase_ra
     """
     a, b, c0 = first_harmonic(time_s, force_n, frequency_hz, phase_rad)
     w = 2.0 * np.pi * frequency_hz
+    if window_s > 0:
+        x = 0.5 * w * window_s
+        a, b = a * x / math.sin(x), b * x / math.sin(x)
     m_eq = a / (amplitude_m * w ** 2)
     c_h = -b / (amplitude_m * w)
     eta = c_h * w / (m_eq * w ** 2) if m_eq != 0 else float("nan")
@@ -463,7 +483,8 @@ def summary_metrics(result, rel_tol: float = 0.05) -> dict:
         if np.any(result.excitation_axis):
             t, force = damping_force(result)
             if t.size >= 4:
-                fh = equivalent_mass_damping(t, force, amp, f, ph)
+                fh = equivalent_mass_damping(t, force, amp, f, ph,
+                                             window_s=float(s["cycle_s"]) / result.samples_per_cycle)
                 out["equivalent_mass_kg"] = fh.equivalent_mass_kg
                 out["equivalent_damping_n_s_m"] = fh.equivalent_damping_n_s_m
                 out["force_first_harmonic_n"] = fh.amplitude_n

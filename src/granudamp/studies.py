@@ -55,15 +55,16 @@ import socket
 import time
 import tomllib
 import traceback
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable, Literal
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from . import __version__
-from .case import CaseError, apply_overrides, read_case_data, validate_case
+from .case import CaseError, _format_error, read_case_data, validate_case
 
 DERIVED_AXES = ("radius_at_constant_mass", "fill_ratio_by_count")
 AMOUNT_KEYS = ("count", "fill_ratio", "mass_ratio", "fill_rate")
@@ -186,14 +187,9 @@ class StudySpec(_Strict):
 def _format(err: ValidationError) -> str:
     e = err.errors()[0]
     loc = ".".join(str(p) for p in e["loc"])
-    msg = e["msg"].removeprefix("Value error, ")
-    if e["type"] == "extra_forbidden":
-        msg = "unknown key"
-    elif e["type"] == "missing":
-        msg = "missing required value"
-    elif e["type"] == "too_short" and loc.endswith("axes"):
-        msg = "a study needs at least one axis"
-    return f"{loc}: {msg}" if loc else msg
+    if e["type"] == "too_short" and loc.endswith("axes"):
+        return f"{loc}: a study needs at least one axis"
+    return _format_error(err)
 
 
 def _axis_error(err: ValidationError, data: dict) -> str:
@@ -301,19 +297,21 @@ def load_study(path_or_name: str | Path, quick: bool = False) -> Study:
         if q.points is not None:
             upd["points"] = q.points
         spec = spec.model_copy(update=upd)
-    if spec.combine == "lhs":
-        if spec.points is None:
-            raise StudyError("points: a Latin-hypercube study needs points")
+    if spec.combine == "lhs" and spec.points is None:
+        raise StudyError("points: a Latin-hypercube study needs points")
     for a in spec.axes:
         if spec.combine != "lhs" and a.samples is not None:
             raise StudyError(f"{a.key}: samples need combine = \"lhs\"")
-    if len(set(a.key for a in spec.axes)) != len(spec.axes):
+    if len({a.key for a in spec.axes}) != len(spec.axes):
         raise StudyError("axes: the same key appears twice")
     base = spec.base
     bp = Path(base)
     if not bp.is_absolute() and (p.parent / bp).exists():
         base = str(p.parent / bp)
-    base_data, base_dir = read_case_data(base)
+    try:
+        base_data, base_dir = read_case_data(base)
+    except CaseError as exc:
+        raise StudyError(str(exc).replace("case: ", "base: ", 1)) from None
     study = Study(spec, base_data, base_dir, quick, str(path_or_name), p.parent)
     study.points()  # validate every point now: bad input fails before anything runs
     return study
@@ -352,18 +350,6 @@ def design(spec: StudySpec) -> list[dict[str, Any]]:
 
 
 # --------------------------------------------------------------------------- resolving a point
-
-def _toml_value(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
-    return repr(v)
-
 
 def _set(data: dict, key: str, value) -> None:
     parts = key.split(".")
@@ -433,7 +419,15 @@ def resolve_point(base_data: dict, base_dir, fixed: dict, params: dict,
     StudyError
         Naming the dotted key when the result is not a valid case.
     """
-    also = also or {}
+    try:
+        return _resolve(base_data, base_dir, fixed, params, also or {})
+    except StudyError:
+        raise
+    except CaseError as exc:
+        raise StudyError(str(exc)) from None
+
+
+def _resolve(base_data: dict, base_dir, fixed: dict, params: dict, also: dict) -> dict:
     data = copy.deepcopy(base_data)
     for k, v in fixed.items():
         if k in DERIVED_AXES:
@@ -624,7 +618,7 @@ def check_results_folder(out: Path, meta: dict) -> None:
     except (OSError, ValueError):
         return
     if old.get("study") != meta["study"] or bool(old.get("quick")) != bool(meta["quick"]):
-        size = lambda m: "quick" if m.get("quick") else "full"  # noqa: E731
+        size = lambda m: "quick" if m.get("quick") else "full"
         raise StudyError(f"--out: {out} holds results of study {old.get('study')!r} ({size(old)} size), "
                          f"not {meta['study']!r} ({size(meta)}); choose another folder")
 
@@ -632,7 +626,7 @@ def check_results_folder(out: Path, meta: dict) -> None:
 def run_study(study: Study, out: Path, workers: int | None = None, scheduler: str | None = None,
               client=None, connect_timeout_s: float = 5.0, retry_failed: bool = False, keep_series: bool = False,
               on_row: Callable[[dict, int, int, int], None] | None = None,
-              on_start: Callable[[int, int], None] | None = None) -> "Any":
+              on_start: Callable[[int, int], None] | None = None) -> Any:
     """Run the points of a study not yet stored in ``out`` and return the table.
 
     Parameters

@@ -57,6 +57,7 @@ def _list() -> int:
 
 
 def _sweep(args) -> int:
+    from .case import CaseError
     from .studies import StudyError, _study_meta, check_results_folder, load_study, run_study
 
     if args.list:
@@ -69,7 +70,7 @@ def _sweep(args) -> int:
         return _fail("--connect-timeout: must be > 0")
     try:
         study = load_study(args.study, quick=args.quick)
-    except StudyError as exc:
+    except CaseError as exc:  # StudyError is a CaseError
         return _fail(str(exc))
     out = args.out or Path("studies") / study.name
     try:
@@ -89,8 +90,14 @@ def _sweep(args) -> int:
     t0 = time.perf_counter()
     try:
         if show:
-            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                                       TimeElapsedColumn, TimeRemainingColumn)
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
             with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                           TextColumn("runs, [red]{task.fields[failed]} failed"),
                           TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),

@@ -145,7 +145,7 @@ def plot_heatmap(df, x: str, y: str, metric: str, path: Path | None = None, titl
                                        ec="r", lw=1.8))
         bi, bj = np.unravel_index(pick(np.where(finite, z, np.nan)), z.shape)
         ax.plot(bj + 0.32, bi + 0.3, "*", color="r", ms=13, mec="w", mew=0.8)
-    ax.set_title(title or f"{label(metric)}\n(★ optimum; red box: best {label(y)} at each {label(x)})",
+    ax.set_title(f"{title or label(metric)}\n★ optimum; red box: best {label(y)} at each {label(x)}",
                  fontsize=10)
     fig.tight_layout()
     if path is not None:
