@@ -37,8 +37,15 @@ from .integrator import MOTION_COUPLED
 from .ledger import L_WORK_IN, dissipated_total, mechanical
 from .model import Coupling, DamperModel, Motion, Samples, State, advance
 from .result import Result
-from .structures import (Structure, StructureError, beam, from_matrices, modal_model, sdof,
-                         taut_string)
+from .structures import (
+    Structure,
+    StructureError,
+    beam,
+    from_matrices,
+    modal_model,
+    sdof,
+    taut_string,
+)
 
 
 def build_structure(spec, base_dir: str = ".") -> Structure:
