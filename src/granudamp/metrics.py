@@ -337,7 +337,7 @@ def loss_factor(energy_per_cycle_J, equivalent_mass_kg, amplitude_m, frequency_h
 
 def harmonic_parameters(result) -> tuple[float, float, float] | None:
     """``(A m, f Hz, phi rad)`` of a run's harmonic motion, or None."""
-    m = result.case.get("motion", {})
+    m = result.case.get("motion") or {}
     if m.get("type") != "harmonic" or not m.get("amplitude_m"):
         return None
     return float(m["amplitude_m"]), float(m["frequency_hz"]), math.radians(float(m.get("phase_deg", 0.0)))
@@ -465,6 +465,11 @@ def summary_metrics(result, rel_tol: float = 0.05) -> dict:
         "steps": s["steps"],
         "particle_steps_per_s": s["particle_steps_per_s"],
     }
+    # coupled runs: the structural response metrics (granudamp.coupling)
+    for k in ("normalized_response", "vibration_reduction_ratio", "added_damping_ratio",
+              "rms_acceleration_m_s2", "rms_acceleration_bare_m_s2", "coupled_energy_balance_residual"):
+        if k in s:
+            out[k] = s[k]
     for k in MECHANISMS:
         out[f"dissipated_{k}_J"] = s["dissipated_by_mechanism_J"][k]
     for k, v in s["dissipated_by_pair_J"].items():
