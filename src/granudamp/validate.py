@@ -470,7 +470,12 @@ def damper_closure(quick: bool = True, progress=None) -> Problem:
                      "default step is 3.7 % high); FT at A 0.04 m, 2 Hz changes by 2.1 % from 0.2 to "
                      "0.1 (sliding friction grows 6 %, normal damping falls 1.5 %); FT at A 0.02 m, 5 Hz "
                      "(Gamma = 2) is irregular from cycle to cycle (0.3 to 2.6 J) and is no convergence "
-                     "test at all.")
+                     "test at all; frictionless FT at A 0.04 m, 2 Hz gives 1.51 and 1.88 J (cycles 1.69, "
+                     "1.33 and 1.70, 2.06 J) at dt and dt/2, so over a few cycles the dt/2 difference "
+                     "measures the chaos as much as the time step.  The full suite (every embedded case, "
+                     "its own protocol) passes the residual on all five and the 2 % on RC (1.9 %) and PP "
+                     "(0.5 %); it fails on FT (2.5 %, one counted cycle), AP (4.6 %, seed 002's dt of 0.4 "
+                     "T_R) and SH (4.1 %).")
     cases = QUICK_DAMPERS if quick else FULL_DAMPERS
     labels, e1, e2 = [], [], []
     for label, (name, overrides) in cases.items():
