@@ -93,3 +93,28 @@ def viscous(amplitude_m, frequency_hz, mass_kg, c_ns_m, n=400) -> LumpedResult:
     F = c_ns_m * amplitude_m * w * np.cos(w * t)
     return LumpedResult("viscous", E, float(efficiency(E, amplitude_m, frequency_hz, mass_kg)),
                         float(coulomb_mu_eq(E, amplitude_m, mass_kg)), float(c_ns_m), t, x, F)
+
+
+class TrajectoryMixin:
+    """Container and absolute particle motion of a single-particle result.
+
+    Needs ``params`` (``amplitude_m``, ``frequency_hz``), ``t_s``, ``x_m``,
+    ``z_m`` and ``zdot_m_s`` (relative position and velocity of the group).
+    """
+
+    @property
+    def xdot_m_s(self):
+        """Container velocity over the sampled cycle, m/s."""
+        A, f = self.params["amplitude_m"], self.params["frequency_hz"]
+        w = 2 * np.pi * f
+        return A * w * np.cos(w * self.t_s)
+
+    @property
+    def y_m(self):
+        """Absolute particle position (container centre at rest = 0), m."""
+        return self.x_m + self.z_m
+
+    @property
+    def ydot_m_s(self):
+        """Absolute particle velocity, m/s."""
+        return self.xdot_m_s + self.zdot_m_s

@@ -53,6 +53,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
+from .coulomb_viscous import TrajectoryMixin
+
 SLIDE, STUCK, STUCK_PLUS, STUCK_MINUS = 0, 1, 2, 3
 MODE_NAMES = {SLIDE: "slide", STUCK: "stuck", STUCK_PLUS: "stuck at + wall", STUCK_MINUS: "stuck at - wall"}
 MAX_LOG = 20000
@@ -291,7 +293,7 @@ def _run(A, w, af, kap, L, e, m, z0, n_cycles_max, n_min, n_scan, tol, log_from,
 
 
 @dataclass
-class ExactResult:
+class ExactResult(TrajectoryMixin):
     """Periodic (or long-run mean) answer of the exact solver.
 
     Energies are per cycle, J. ``regime`` is read off the steady motion:
@@ -316,23 +318,6 @@ class ExactResult:
     force_n: np.ndarray = field(repr=False, default=None)
     impacts: np.ndarray = field(repr=False, default=None)
     events: list = field(repr=False, default_factory=list)
-
-    @property
-    def xdot_m_s(self):
-        """Container velocity over the sampled cycle, m/s."""
-        A, f = self.params["amplitude_m"], self.params["frequency_hz"]
-        w = 2 * np.pi * f
-        return A * w * np.cos(w * self.t_s)
-
-    @property
-    def y_m(self):
-        """Absolute particle position (container centre at rest = 0), m."""
-        return self.x_m + self.z_m
-
-    @property
-    def ydot_m_s(self):
-        """Absolute particle velocity, m/s."""
-        return self.xdot_m_s + self.zdot_m_s
 
     def to_dict(self) -> dict:
         d = {k: getattr(self, k) for k in ("regime", "periodic", "period_cycles", "cycles_run",

@@ -68,11 +68,13 @@ import numpy as np
 from numba import njit, prange
 from scipy.optimize import brentq
 
+from .coulomb_viscous import TrajectoryMixin
+
 G = 9.81
 
 
 @dataclass
-class PublishedResult:
+class PublishedResult(TrajectoryMixin):
     """Answer of the published single-particle model (energies per cycle, J; times in s)."""
 
     regime: str
@@ -93,23 +95,6 @@ class PublishedResult:
     z_m: np.ndarray = field(repr=False, default=None)
     zdot_m_s: np.ndarray = field(repr=False, default=None)
     force_n: np.ndarray = field(repr=False, default=None)
-
-    @property
-    def xdot_m_s(self):
-        """Container velocity over the sampled cycle, m/s."""
-        A, f = self.params["amplitude_m"], self.params["frequency_hz"]
-        w = 2 * np.pi * f
-        return A * w * np.cos(w * self.t_s)
-
-    @property
-    def y_m(self):
-        """Absolute particle position (container centre at rest = 0), m."""
-        return self.x_m + self.z_m
-
-    @property
-    def ydot_m_s(self):
-        """Absolute particle velocity, m/s."""
-        return self.xdot_m_s + self.zdot_m_s
 
     def to_dict(self) -> dict:
         return {k: getattr(self, k) for k in ("regime", "energy_per_cycle_J", "friction_energy_J",
