@@ -206,20 +206,28 @@ def test_rerun_skips_finished_rows(local_table, tmp_path):
     assert {f.name: f.stat().st_mtime_ns for f in (out / "rows").iterdir()} == mtimes
 
 
-def test_a_run_that_raises_is_recorded_and_the_rest_complete(tmp_path, monkeypatch):
-    monkeypatch.setenv("GRANUDAMP_FAIL_IF", "motion.frequency_hz=30.0")
-    s = studies.load_study(write_study(tmp_path, GRID))
+def test_a_run_that_raises_is_recorded_and_the_rest_complete(tmp_path):
+    # 400 spheres of R 20 mm do not fit the ring: those runs raise inside the worker
+    axes = """
+[[axes]]
+key = "filling.count"
+values = [6, 8, 400]
+[[axes]]
+key = "motion.frequency_hz"
+values = [20.0, 30.0]
+"""
+    s = studies.load_study(write_study(tmp_path, axes))
     df = studies.run_study(s, tmp_path / "out", workers=2)
     bad = df[df["status"] == "failed"]
     assert len(df) == 6 and len(bad) == 2
-    assert set(bad["motion.frequency_hz"]) == {30.0}
-    assert bad["error"].str.contains("injected failure").all()
+    assert set(bad["filling.count"]) == {400}
+    assert bad["error"].str.contains("above random close packing").all()
     assert (df[df["status"] == "ok"]["energy_per_cycle_J"] > 0).all()
-    # a rerun keeps the failed rows; --retry-failed runs them again (now passing)
-    monkeypatch.delenv("GRANUDAMP_FAIL_IF")
+    # a rerun keeps the failed rows; --retry-failed runs them again, without duplicating rows
     assert (studies.run_study(s, tmp_path / "out", workers=2)["status"] == "failed").sum() == 2
     df = studies.run_study(s, tmp_path / "out", workers=0, retry_failed=True)
-    assert (df["status"] == "ok").all() and len(df) == 6
+    assert len(df) == 6 and (df["status"] == "failed").sum() == 2
+    assert df["key"].is_unique
 
 
 def test_killed_runner_resumes_with_nothing_lost_or_repeated(tmp_path):

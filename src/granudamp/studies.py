@@ -492,7 +492,6 @@ def run_point(point: dict, series_dir: str | None = None) -> dict:
 
         case_data = {k: v for k, v in point["case"].items() if k != "base_dir"}
         case = validate_case(case_data, point["case"].get("base_dir", "."))
-        _maybe_fail_for_tests(case_data)
         result = simulate(case)
         row.update(metrics.summary_metrics(result))
         if series_dir:
@@ -506,19 +505,6 @@ def run_point(point: dict, series_dir: str | None = None) -> dict:
         row["traceback"] = traceback.format_exc(limit=5)
     row["wall_s"] = time.perf_counter() - t0
     return row
-
-
-def _maybe_fail_for_tests(case_data: dict) -> None:
-    """Test hook: ``GRANUDAMP_FAIL_IF`` = ``dotted.key=value`` makes matching points raise."""
-    spec = os.environ.get("GRANUDAMP_FAIL_IF")
-    if not spec:
-        return
-    key, value = spec.split("=", 1)
-    node: Any = case_data
-    for p in key.split("."):
-        node = node.get(p) if isinstance(node, dict) else None
-    if node is not None and str(node) == value:
-        raise RuntimeError(f"injected failure for {key}={value}")
 
 
 # --------------------------------------------------------------------------- the results table
