@@ -66,11 +66,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit, prange
-from scipy.optimize import brentq
 
 from .coulomb_viscous import TrajectoryMixin
 
 G = 9.81
+
+
+def brentq(*args, **kwargs):
+    """scipy's Brent root finder, imported on first use (keeps ``granudamp spm`` quick to start)."""
+    from scipy.optimize import brentq as _brentq
+    return _brentq(*args, **kwargs)
 
 
 @dataclass
