@@ -70,6 +70,7 @@ def test_embedded_cases_load_by_name_and_code():
     for name in names:
         case = load_case(name)
         assert load_case(case.code).name == name
+        assert load_case(name.replace("_", "-")).name == name
 
 
 def test_overrides_parse_toml_values():

@@ -401,6 +401,8 @@ def read_case_data(path_or_name: str | Path) -> tuple[dict, Path]:
     p = Path(path_or_name)
     aliases = {_code_of(path): name for name, path in cases.items()}
     key = str(path_or_name)
+    if not p.exists() and key.replace("-", "_") in cases:
+        key = key.replace("-", "_")   # "cable-ring-damper" names the same case as "cable_ring_damper"
     if not p.exists() and (key in cases or key.upper() in aliases):
         p = cases[key] if key in cases else cases[aliases[key.upper()]]
     if not p.exists():
