@@ -127,3 +127,12 @@ def test_base_displacement_amplitude_sets_the_acceleration():
     c = granudamp.load_case(LOCKED, ["load.type='base_harmonic'", "load.base_displacement_m=0.002",
                                      "load.frequency_hz=3.0", "load.initial_displacement_m="])
     assert c.load.amplitude == pytest.approx(0.002 * (2 * math.pi * 3.0) ** 2)
+
+
+def test_empty_container_reference():
+    r = granudamp.simulate(granudamp.load_case(LOCKED, ["structure.reference='empty_container'",
+                                                        "structure.duration_s=1.0"]))
+    d = r.structure
+    fb = _zero_crossing_frequency(d["time_s"], d["bare_displacement_m"][:, 0])
+    assert fb == pytest.approx(math.sqrt(5000 / 5.0) / (2 * math.pi), rel=1e-3)
+    assert r.summary["reference"] == "empty_container"

@@ -247,6 +247,7 @@ class StructureSpec(_Strict):
     duration_s: float = Field(default=5.0, gt=0)
     sample_s: float = Field(default=1e-3, gt=0)
     window_s: float = Field(default=0.8, gt=0)
+    reference: Literal["bare", "empty_container"] = "bare"
 
     @model_validator(mode="after")
     def _shape(self):

@@ -4,8 +4,11 @@ The container follows the attachment DOF of a :class:`~granudamp.structures.Stru
 (its own mass added there) and the force of the particles on the container
 goes back into the structure in the same step (see
 :func:`granudamp.integrator.run_windows`, ``MOTION_COUPLED``).  The same
-command runs the bare structure (no container, no particles) under the same
-load, so the normalized response is computed in one go.
+command runs the reference under the same load, so the normalized response is
+computed in one go: the bare structure (``structure.reference = "bare"``, no
+container, no particles: seed 001's "original structure") or the structure
+with the empty container (``"empty_container"``: seed 004's "cavity system").
+The series and summary keys call the reference ``bare``.
 
 Metrics (``summary.json``):
 
@@ -176,7 +179,8 @@ def simulate_coupled(built, progress=None, t_start=None) -> Result:
     m_cont = built.container.mass_kg
     try:
         modal = modal_model(structure, m_cont, model.dt_s, load_dof, base, [structure.attach_dof, resp])
-        bare_modal = modal_model(structure, 0.0, model.dt_s, load_dof, base, [structure.attach_dof, resp])
+        ref_mass = m_cont if sp.reference == "empty_container" else 0.0
+        bare_modal = modal_model(structure, ref_mass, model.dt_s, load_dof, base, [structure.attach_dof, resp])
     except StructureError as exc:
         raise CaseError(str(exc)) from None
     table = load_table(ld, sp.duration_s, model.dt_s, case.base_dir)
@@ -272,6 +276,7 @@ def simulate_coupled(built, progress=None, t_start=None) -> Result:
     freqs = structure.natural_frequencies_hz(m_cont, 5)
     summary.update({
         "structure": structure.name,
+        "reference": sp.reference,
         "structure_modes_hz": [float(f) for f in freqs],
         "structure_modes_bare_hz": [float(f) for f in structure.natural_frequencies_hz(0.0, 5)],
         "modes_retained": int(k), "modes_dropped": int(mm.dropped),
@@ -323,6 +328,11 @@ def _initial_q(case, mm):
     return q[0]
 
 
+def s_ref(result: Result) -> str:
+    """The reference of a coupled result's normalized response."""
+    return result.summary.get("reference", "bare")
+
+
 def write_structure_plots(result: Result, directory) -> list:
     """``response.png`` (with and without damper, overlaid) and ``normalized_response.png``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -334,10 +344,11 @@ def write_structure_plots(result: Result, directory) -> list:
     FigureCanvasAgg(fig)
     ax1, ax2 = fig.add_subplot(211), fig.add_subplot(212, sharex=None)
     t = d["time_s"]
-    ax1.plot(t, d["bare_displacement_m"][:, 1] * 1e3, lw=0.8, label="bare structure")
+    ref = "bare structure" if s_ref(result) == "bare" else "empty container"
+    ax1.plot(t, d["bare_displacement_m"][:, 1] * 1e3, lw=0.8, label=ref)
     ax1.plot(t, d["displacement_m"][:, 1] * 1e3, lw=0.8, label="with damper")
     ax1.set_ylabel("displacement, mm")
-    ax2.plot(t, d["bare_acceleration_m_s2"][:, 1], lw=0.6, label="bare structure")
+    ax2.plot(t, d["bare_acceleration_m_s2"][:, 1], lw=0.6, label=ref)
     ax2.plot(t, d["acceleration_m_s2"][:, 1], lw=0.6, label="with damper")
     ax2.set_ylabel("acceleration, m/s²")
     ax2.set_xlabel("time, s")
@@ -359,7 +370,7 @@ def write_structure_plots(result: Result, directory) -> list:
         ax.plot(w[:, 0], w[:, 1], "o-")
         ax.axhline(1.0, color="k", lw=0.6)
         ax.set_xlabel("window centre, s")
-        ax.set_ylabel("a_RMS with damper / a_RMS bare")
+        ax.set_ylabel(f"a_RMS with damper / a_RMS {'bare' if s_ref(result) == 'bare' else 'empty container'}")
         ax.set_title(f"{result.case_name}: windowed normalized response")
         ax.grid(alpha=0.3)
         fig.tight_layout()
