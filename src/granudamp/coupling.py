@@ -69,10 +69,8 @@ def build_structure(spec, base_dir: str = ".") -> Structure:
             s = from_matrices(Path(base_dir) / spec.matrices, spec.attach_dof, spec.damping_ratio, ray)
     except StructureError as exc:
         raise CaseError(str(exc)) from None
-    if spec.attach_x_m is not None and spec.type in ("string", "beam"):
-        length = spec.length_m
-        if spec.attach_x_m > length:
-            raise CaseError(f"structure.attach_x_m: {spec.attach_x_m} m is beyond the length {length} m")
+    if spec.attach_x_m is not None and spec.type in ("string", "beam") and spec.attach_x_m > spec.length_m:
+        raise CaseError(f"structure.attach_x_m: {spec.attach_x_m} m is beyond the length {spec.length_m} m")
     return s
 
 
@@ -149,7 +147,7 @@ def dominant_amplitude(t: np.ndarray, a: np.ndarray, f_hz: float | None = None):
     return float(freqs[k]), float(spec[k])
 
 
-def _initial_modal(case, structure, modal, state):
+def _initial_modal(case, modal, state):
     ld = case.load
     if ld.type != "free_decay":
         return
@@ -196,11 +194,11 @@ def simulate_coupled(built, progress=None, t_start=None) -> Result:
             m = DamperModel(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0, np.int64), model.prim_type,
                             model.prim_data, model.cavity_start, model.normal_model, model.no_tension,
                             model.pp_par, model.pw_par, model.gravity_m_s2, model.dt_s, model.skin_m,
-                            Motion(MOTION_COUPLED, period_s=sp.duration_s))
+                            model.motion)  # replaced below
             x0 = np.zeros((0, 3))
         coupling = Coupling(np.vstack([mm.omega_rad_s, mm.zeta, mm.phi_attach, mm.phi_load]),
                             np.zeros((4, mm.omega_rad_s.size)), table, axis)
-        _initial_modal(case, structure, mm, coupling.state)
+        _initial_modal(case, mm, coupling.state)
         m.motion = Motion(MOTION_COUPLED, rotation_rad_s=model.motion.rotation_rad_s, period_s=sp.duration_s,
                           coupling=coupling)
         st = State.initial(m, x0)
@@ -324,7 +322,7 @@ def sweep_response(t, a, a_bare, load, duration_s, n_windows: int = 40):
 
 def _initial_q(case, mm):
     q = np.zeros((4, mm.omega_rad_s.size))
-    _initial_modal(case, None, mm, q)
+    _initial_modal(case, mm, q)
     return q[0]
 
 

@@ -321,8 +321,9 @@ def simulate(case: Case, progress: Callable[[float, float, int], None] | None = 
 
     # the excitation starts from the pose at t = 0
     mo = model.motion
-    x0 = np.asarray(container_translation(mo.kind, mo.params, mo.table_t_s, mo.table_x_m,
-                                          mo.table_v_m_s, 0.0)[:3])
+    pose0 = np.asarray(container_translation(mo.kind, mo.params, mo.table_t_s, mo.table_x_m,
+                                             mo.table_v_m_s, 0.0))
+    x0 = pose0[:3]
     st.x_m += x0
     st.x_ref_m += x0
     st.ledger_J[:] = 0.0
@@ -337,9 +338,7 @@ def simulate(case: Case, progress: Callable[[float, float, int], None] | None = 
         snap_every = max(1, snap_every)
     chunk = snap_every or max(1, min(spc, int(2e5 // max(1, model.n * sps // 10))))
     first = Samples(np.zeros(1), np.zeros((1, N_LEDGER)), _state_energies(model, st, info["elastic_J"])[None],
-                    x0[None], np.asarray(container_translation(mo.kind, mo.params, mo.table_t_s,
-                                                               mo.table_x_m, mo.table_v_m_s, 0.0)[3:])[None],
-                    np.zeros((1, 3)))
+                    x0[None], pose0[None, 3:], np.zeros((1, 3)))
     parts = [first]
     snapshots = []
     if snap_every:

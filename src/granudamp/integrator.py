@@ -339,9 +339,8 @@ def _load_at(sload, t):
 
 
 @njit(cache=True)
-def _coupled_position(smodal, sstate, sload, saxis, t):
+def _coupled_position(smodal, sstate, saxis, ub):
     """Container translation of a coupled run: (phi_attach . q + u_base) along the axis."""
-    ub, _vb, _g = _load_at(sload, t)
     u = ub
     for kk in range(smodal.shape[1]):
         u += smodal[SM_PHI_ATTACH, kk] * sstate[SS_Q, kk]
@@ -424,7 +423,7 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
     coupled = mtype == MOTION_COUPLED
     nmodes = smodal.shape[1]
     if coupled:
-        X0, X1, X2 = _coupled_position(smodal, sstate, sload, saxis, step * dt)
+        X0, X1, X2 = _coupled_position(smodal, sstate, saxis, _load_at(sload, step * dt)[0])
     else:
         X0, X1, X2, _, _, _ = container_translation(mtype, mpar, tab_t, tab_x, tab_v, step * dt)
     rebuilds = 0
@@ -461,8 +460,8 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
                 for kk in range(nmodes):
                     sstate[SS_QD, kk] += half * sstate[SS_QA, kk]
                     sstate[SS_Q, kk] += dt * sstate[SS_QD, kk]
-                Y0, Y1, Y2 = _coupled_position(smodal, sstate, sload, saxis, t)
                 ub, vb, g = _load_at(sload, t)
+                Y0, Y1, Y2 = _coupled_position(smodal, sstate, saxis, ub)
                 ua = vb
                 for kk in range(nmodes):
                     ua += smodal[SM_PHI_ATTACH, kk] * (sstate[SS_QD, kk] + half * sstate[SS_QA, kk])
