@@ -222,6 +222,44 @@ def run_liggghts(row: dict, procs: int, timeout: int) -> dict:
     return out
 
 
+LAYER_PROBE = """
+import sys, time
+import numba, numpy as np
+from numba import njit, prange
+@njit(parallel=True)
+def f(a):
+    for i in prange(a.shape[0]):
+        a[i] += 1.0
+a = np.zeros(2)
+numba.set_num_threads(2)
+f(a)
+t = time.perf_counter()
+for _ in range(N):
+    f(a)
+print(numba.threading_layer(), (time.perf_counter() - t) / N)
+"""
+
+
+def layer_overhead(calls: int = 5000) -> dict:
+    """Wall time of one empty 2-thread parallel call (us) for each of Numba's threading layers.
+
+    Each layer in its own process (``NUMBA_THREADING_LAYER``); a layer that is
+    not installed is reported with Numba's one-line reason.  A step of the
+    threaded sweeps makes two or three parallel calls (docs/performance.md).
+    """
+    out = {}
+    for layer in ("omp", "tbb", "workqueue"):
+        env = dict(os.environ, NUMBA_THREADING_LAYER=layer, NUMBA_NUM_THREADS="2")
+        p = subprocess.run([sys.executable, "-c", f"N = {calls}\n" + LAYER_PROBE], env=env,
+                           capture_output=True, text=True, timeout=300)
+        if p.returncode == 0:
+            name, sec = p.stdout.split()
+            out[layer] = {"us_per_call": 1e6 * float(sec)}
+        else:
+            out[layer] = {"error": (p.stderr.strip().splitlines() or ["failed"])[-1][:200]}
+    return out
+
+
 def plot(data: dict, path: Path) -> None:
     import matplotlib
 
@@ -269,6 +307,13 @@ def main(argv=None) -> int:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     info = machine()
     print(f"# bench_threads: {info['date']}, {info['nproc']} cores, {info['cpu']}", flush=True)
+    layers = layer_overhead()
+    for k, v in layers.items():
+        print(f"# threading layer {k}: " + (f"{v['us_per_call']:.1f} us per empty parallel call"
+                                            if "us_per_call" in v else v["error"]), flush=True)
+    import numba
+
+    from granudamp.sim import threads as _threads  # noqa: F401  (sets the layer priority)
     run_granudamp(100, 0.0005, 40)     # untimed: load or compile the kernels
     rows = []
     for n in a.sizes:
@@ -293,7 +338,12 @@ def main(argv=None) -> int:
         for lg in r.get("liggghts", []):
             print(f"| {r['n']} | | LIGGGHTS np {lg['procs']} | {lg.get('rest', {}).get('pps', float('nan')):.3g} | "
                   f"{lg.get('shaken', {}).get('pps', float('nan')):.3g} | rc {lg['rc']} | |")
-    data = dict(machine=info, commit=_commit(), settle_s=a.settle, steps=a.steps, rows=rows)
+    try:
+        used = numba.threading_layer()
+    except ValueError:
+        used = None
+    data = dict(machine=info, commit=_commit(), settle_s=a.settle, steps=a.steps, threading_layer=used,
+                layer_overhead=layers, rows=rows)
     if a.json:
         a.json.parent.mkdir(parents=True, exist_ok=True)
         a.json.write_text(json.dumps(data, indent=1))

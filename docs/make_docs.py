@@ -306,7 +306,8 @@ def table_bench_threads() -> str:
     m = d["machine"]
     out = [f"Measured {m['date']}, git `{d.get('commit', '?')}`, {m['nproc']} cores ({m['cpu']}); "
            f"{d['steps']} steps per phase after {1e3 * d['settle_s']:g} ms of settling; "
-           "`python3 benchmarks/bench_threads.py` (arguments in the file's docstring).", "",
+           "`python3 benchmarks/bench_threads.py` (arguments in the file's docstring)"
+           + (f"; Numba threading layer `{d['threading_layer']}`" if d.get("threading_layer") else "") + ".", "",
            "| spheres | bytes per sphere | code | rest (particle-steps/s) | shaken | 2 / 1 at rest | 2 / 1 shaken | "
            "bitwise 1 = 2 threads |", "|---|---|---|---|---|---|---|---|"]
     for r in d["rows"]:
@@ -324,6 +325,12 @@ def table_bench_threads() -> str:
                       if procs == 2 and one else " | ")
             out.append(f"| {r['n']} | | LIGGGHTS, {procs} MPI process{'es' if procs > 1 else ''} | "
                        f"{x['rest']['pps']:.3g} | {x['shaken']['pps']:.3g} | {ratios} | |")
+    lo = d.get("layer_overhead")
+    if lo:
+        out += ["", "Cost of one empty parallel call on 2 threads, by Numba threading layer (the threaded sweeps "
+                "make two or three a step): " + "; ".join(
+                    f"`{k}` {v['us_per_call']:.1f} us" if "us_per_call" in v else f"`{k}` not available"
+                    for k, v in lo.items()) + "."]
     return "\n".join(out)
 
 

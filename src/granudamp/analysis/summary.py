@@ -17,6 +17,7 @@ from ..physics.ledger import MECHANISMS, cycle_energies
 from ..sim.driver import SettleInfo
 from ..sim.model import DamperModel
 from ..sim.state import Samples
+from ..sim.threads import layer, threads, use_threads
 from .metrics import (
     dimensionless_acceleration,
     efficiency,
@@ -94,6 +95,8 @@ def run_summary(case, model: DamperModel, fill_ratio: float, dt_stability_s: flo
         "settle_loop_wall_s": info.loop_wall_s,
         "settle_particle_steps_per_s": (model.n * info.settle_steps / info.loop_wall_s
                                         if info.loop_wall_s > 0 else None),
+        "threads": threads() if use_threads(model.n) else 1,
+        "threading_layer": layer(model.n),
         "settled": info.settled,
         "settle_skipped": info.skipped,
         "settle_s": info.settle_s,

@@ -14,13 +14,22 @@ from __future__ import annotations
 
 import os
 
-# OpenMP's default wait (spin a while, then sleep) is kept: OMP_WAIT_POLICY=PASSIVE made each of
-# the step's parallel calls cost ~70 us of wake-up (2 threads 3x slower than 1 at 1218 spheres),
-# ACTIVE keeps a core spinning through the serial parts of a run.
+import numba
 
-#: Fewest spheres for which the threaded sweeps are used (2 threads: 1.0x serial at 1218 and
-#: 4872 spheres, 1.1-1.4x at 19488; benchmarks/bench_threads.py).
-PARALLEL_MIN_SPHERES = 4000
+# Numba's TBB layer (its first choice wherever a TBB library is installed: Debian's libtbb12
+# comes with libvtk9.1, so with the peers' LIGGGHTS and YADE packages) builds and tears down a
+# task arena in every parallel call: about 1 ms a call (benchmarks/bench_threads.py measures it:
+# 960 us against 1.9 us for OpenMP on the 2-core VM), and a step makes two or three of them, so
+# threads would never pay.  OpenMP goes first unless the user picked a layer
+# (NUMBA_THREADING_LAYER or NUMBA_THREADING_LAYER_PRIORITY); numba takes the next of the list
+# where OpenMP is missing.  The layer a run used is in its summary (``threading_layer``).
+if "NUMBA_THREADING_LAYER" not in os.environ and "NUMBA_THREADING_LAYER_PRIORITY" not in os.environ:
+    numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
+
+#: Fewest spheres for which the threaded sweeps are used.  2 threads against 1, OpenMP, idle 2-core
+#: VM (benchmarks/bench_threads.py, bed at rest and shaken): 0.65/0.48x at 108 spheres, 1.27/1.10x
+#: at 324, 1.42/1.30x at 1014, 1.59/1.61x at 10206, 1.99/1.87x at 100949.
+PARALLEL_MIN_SPHERES = 500
 
 _asked = 1
 
@@ -53,3 +62,13 @@ def threads() -> int:
 def use_threads(n_spheres: int) -> bool:
     """Whether a run of ``n_spheres`` takes the threaded sweeps."""
     return _asked > 1 and n_spheres >= PARALLEL_MIN_SPHERES
+
+
+def layer(n_spheres: int) -> str:
+    """The threading layer a run of ``n_spheres`` used: ``"serial"``, or Numba's layer (``"omp"``, ...)."""
+    if not use_threads(n_spheres):
+        return "serial"
+    try:
+        return numba.threading_layer()
+    except ValueError:          # no parallel kernel has run in this process yet
+        return "not started"
