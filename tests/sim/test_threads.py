@@ -64,6 +64,28 @@ def test_threaded_sweeps_are_bitwise_the_serial_ones(serial, k, force):
     h, threaded = _state_hash(0, k, force)
     assert threaded
     assert h == serial
+    if k == 2:
+        _openmp_was_used()
+
+
+def _openmp_was_used():
+    """OpenMP goes before TBB (whose task arena per parallel call made threads never pay), where it is installed."""
+    import importlib.util
+    import os
+
+    import numba
+
+    if "NUMBA_THREADING_LAYER" in os.environ or "NUMBA_THREADING_LAYER_PRIORITY" in os.environ:
+        return
+    assert numba.config.THREADING_LAYER_PRIORITY[0] == "omp"
+    if importlib.util.find_spec("numba.np.ufunc.omppool") is not None:
+        assert numba.threading_layer() == "omp"
+        threads.set_threads(2)
+        try:
+            assert threads.layer(threads.PARALLEL_MIN_SPHERES) == "omp"
+            assert threads.layer(threads.PARALLEL_MIN_SPHERES - 1) == "serial"
+        finally:
+            threads.set_threads(1)
 
 
 def test_threaded_sweeps_on_a_mesh_are_bitwise_the_serial_ones():

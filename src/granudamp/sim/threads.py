@@ -18,8 +18,8 @@ import numba
 
 # Numba's TBB layer (its first choice wherever a TBB library is installed: Debian's libtbb12
 # comes with libvtk9.1, so with the peers' LIGGGHTS and YADE packages) builds and tears down a
-# task arena in every parallel call: about 1 ms a call (benchmarks/bench_threads.py measures it:
-# 960 us against 1.9 us for OpenMP on the 2-core VM), and a step makes two or three of them, so
+# task arena in every parallel call: 0.16-0.96 ms a call (benchmarks/bench_threads.py measures
+# it) against 2 us for OpenMP on the 2-core VM, and a step makes two or three of them, so
 # threads would never pay.  OpenMP goes first unless the user picked a layer
 # (NUMBA_THREADING_LAYER or NUMBA_THREADING_LAYER_PRIORITY); numba takes the next of the list
 # where OpenMP is missing.  The layer a run used is in its summary (``threading_layer``).
