@@ -11,6 +11,13 @@ shared machine; else it reads the stored run
 ``docs/data/mesh_speed.json``; ``python3 docs/make_docs.py`` turns it into the
 table of docs/performance.md.
 
+The steady-state comparison (``steady`` in the JSON) runs the harness's
+``--cycles 10`` protocol (as ``granudamp validate``'s ``RC_f20_c10``): one
+warm-up and nine counted cycles, the energy per cycle being the mean work the
+container does on the particles over the last four, for the mesh, the annulus,
+LIGGGHTS and YADE (the peers' stored ``RC_f20_<code>_c10`` runs, or LIGGGHTS
+run now with ``--liggghts``).
+
     NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/mesh_rc.py [--peers ../shared/peers] [--liggghts]
 """
 
@@ -44,6 +51,17 @@ def run(name: str) -> dict:
             "excitation_particle_steps_per_s": s["n_particles"] * steps / s["loop_wall_s"]}
 
 
+def run_late(name: str) -> dict:
+    """The harness's 10-cycle protocol: the mean container work of the last 4 of 10 cycles."""
+    base, extra = PEER_CASES["RC_f20"]
+    case = load_case(name, extra + ["simulation.warmup_cycles=1", "simulation.counted_cycles=9",
+                                    "output.snapshots_per_cycle=0"])
+    s = simulate(case).summary
+    work = s["work_per_cycle_J"]
+    return {"case": name, "last4_work_J": sum(work[-4:]) / 4, "work_per_cycle_J": work,
+            "dissipated_per_cycle_J": s["dissipated_per_cycle_J"], "loop_wall_s": s["loop_wall_s"]}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--peers", default="/work/shared/peers" if Path("/work/shared/peers").is_dir()
@@ -60,13 +78,23 @@ def main() -> None:
             subprocess.run([str(Path(a.peers) / "run_peer.sh"), "RC_f20", "liggghts"], check=True,
                            env={**os.environ, "PEERS_RESULTS": tmp}, stdout=subprocess.DEVNULL)
         lig = json.loads((res / "RC_f20_liggghts" / "summary.json").read_text())
+        steady = {"granudamp_mesh": run_late("ring_cable_mesh"), "granudamp_annulus": run_late("ring_cable")}
+        if a.liggghts:
+            subprocess.run([str(Path(a.peers) / "run_peer.sh"), "RC_f20", "liggghts", "--cycles", "10"], check=True,
+                           env={**os.environ, "PEERS_RESULTS": tmp}, stdout=subprocess.DEVNULL)
+        for code in ("liggghts", "yade"):
+            f = (res if code == "liggghts" else Path(a.peers) / "results") / f"RC_f20_{code}_c10" / "summary.json"
+            if f.exists():
+                p = json.loads(f.read_text())
+                steady[f"{code}_mesh"] = {"case": "RC_f20 --cycles 10 (peers' harness)", "last4_work_J": p["E_last4"],
+                                          "work_per_cycle_J": p["W_per_cycle"]}
     exc_s, exc_steps = lig["loops"][1]
     how = "run right after granudamp" if a.liggghts else "stored run"
     rows["liggghts_mesh"] = {"case": f"RC_f20 (peers' harness, {how})", "energy_per_cycle_J": lig["E_per_cycle"],
                              "dissipated_per_cycle_J": lig["W_per_cycle"][1:], "dt_s": lig["params"]["dt"],
                              "steps_excitation": exc_steps, "loop_wall_s": exc_s, "wall_s": lig["wall_s"],
                              "excitation_particle_steps_per_s": lig["params"]["n"] * exc_steps / exc_s}
-    out = {"machine": f"{os.cpu_count()} cores, one used per code (NUMBA_NUM_THREADS="
+    out = {"steady": steady, "machine": f"{os.cpu_count()} cores, one used per code (NUMBA_NUM_THREADS="
                       f"{os.environ.get('NUMBA_NUM_THREADS', 'unset')})",
            "command": "NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/mesh_rc.py"
                       + (" --liggghts" if a.liggghts else ""), "runs": rows}

@@ -111,6 +111,24 @@ def table_mesh_speed() -> str:
     return "\n".join(rows)
 
 
+def table_mesh_steady() -> str:
+    """RC at 20 Hz over 10 cycles (the harness's --cycles 10): mesh, annulus, LIGGGHTS, YADE, from mesh_speed.json."""
+    d = json.loads((DATA / "mesh_speed.json").read_text())["steady"]
+    ref = d["liggghts_mesh"]["last4_work_J"]
+    rows = ["| code | walls | work per cycle, last 4 of 10 cycles (J) | cycles 7-10 (J) | vs LIGGGHTS |",
+            "|---|---|---|---|---|"]
+    for key, code, walls in (("liggghts_mesh", "LIGGGHTS 3.8", "576-triangle mesh"),
+                             ("yade_mesh", "YADE 2023", "576-triangle mesh"),
+                             ("granudamp_mesh", "granudamp", "576-triangle mesh (same file)"),
+                             ("granudamp_annulus", "granudamp", "exact annulus")):
+        if key not in d:
+            continue
+        r = d[key]
+        last = ", ".join(f"{w:.0f}" for w in r["work_per_cycle_J"][-4:])
+        rows.append(f"| {code} | {walls} | {r['last4_work_J']:.4g} | {last} | {100 * (r['last4_work_J'] / ref - 1):+.1f} % |")
+    return "\n".join(rows)
+
+
 def table_mesh_vs_primitive() -> str:
     """The same damper as a mesh and as its primitive, from docs/data/mesh_vs_primitive.json."""
     d = json.loads((DATA / "mesh_vs_primitive.json").read_text())
@@ -339,7 +357,7 @@ TABLES = {"bench_speed": table_bench_speed, "bench_threads": table_bench_threads
           "spm_compare": table_spm_compare, "mechanism_orders": table_mechanism_orders,
           "damper_convergence": table_damper_convergence, "ft_dt_series": table_ft_dt_series,
           "poured_capacity": table_poured_capacity,
-          "mesh_speed": table_mesh_speed, "mesh_vs_primitive": table_mesh_vs_primitive,
+          "mesh_speed": table_mesh_speed, "mesh_steady": table_mesh_steady, "mesh_vs_primitive": table_mesh_vs_primitive,
           **_folder_tables("optimize_cable"), **_folder_tables("optimize_cable_mass")}
 MARK = re.compile(r"(<!-- table:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 
