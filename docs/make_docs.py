@@ -129,6 +129,18 @@ def table_mesh_steady() -> str:
     return "\n".join(rows)
 
 
+def table_mesh_peers() -> str:
+    """The peers' FT and PP meshes in granudamp against LIGGGHTS and YADE, from docs/data/mesh_peers.json."""
+    d = json.loads((DATA / "mesh_peers.json").read_text())["cases"]
+    rows = ["| case | granudamp, mesh (J) | granudamp, primitive (J) | LIGGGHTS, same STL (J) | YADE (J) "
+            "| mesh vs LIGGGHTS | mesh vs primitive | mesh vs YADE |", "|---|---|---|---|---|---|---|---|"]
+    for peer, r in d.items():
+        m, p, lg, yd = r["mesh"]["work_J"], r["primitive"]["work_J"], r["liggghts"]["work_J"], r["yade"]["work_J"]
+        rows.append(f"| {peer} (`{r['mesh_case']}`) | {m:.5g} | {p:.5g} | {lg:.5g} | {yd:.5g} | {100 * (m / lg - 1):+.1f} % "
+                    f"| {100 * (m / p - 1):+.1f} % | {100 * (m / yd - 1):+.1f} % |")
+    return "\n".join(rows)
+
+
 def table_mesh_vs_primitive() -> str:
     """The same damper as a mesh and as its primitive, from docs/data/mesh_vs_primitive.json."""
     d = json.loads((DATA / "mesh_vs_primitive.json").read_text())
@@ -357,7 +369,7 @@ TABLES = {"bench_speed": table_bench_speed, "bench_threads": table_bench_threads
           "spm_compare": table_spm_compare, "mechanism_orders": table_mechanism_orders,
           "damper_convergence": table_damper_convergence, "ft_dt_series": table_ft_dt_series,
           "poured_capacity": table_poured_capacity,
-          "mesh_speed": table_mesh_speed, "mesh_steady": table_mesh_steady, "mesh_vs_primitive": table_mesh_vs_primitive,
+          "mesh_speed": table_mesh_speed, "mesh_steady": table_mesh_steady, "mesh_peers": table_mesh_peers, "mesh_vs_primitive": table_mesh_vs_primitive,
           **_folder_tables("optimize_cable"), **_folder_tables("optimize_cable_mass")}
 MARK = re.compile(r"(<!-- table:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 

@@ -25,7 +25,7 @@ from .rolling import rolling_release
 from .tangential import tangential_force, tangential_release
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contact_force(law, no_tension, par, delta, nx, ny, nz, vx, vy, vz, ux, uy, uz,
                   rstar, cn, ct, hist, k, dt):
     """Normal and tangential force of one contact, with its energy booking.

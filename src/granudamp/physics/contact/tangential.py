@@ -36,7 +36,7 @@ H_FD = TANGENTIAL_START + 7
 H_KT = TANGENTIAL_START + 10
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def tangential_force(mu, fn, kt, gt, nx, ny, nz, vtx, vty, vtz, utx, uty, utz, hist, k, dt):
     """Tangential force of one contact and its dissipation this step.
 
