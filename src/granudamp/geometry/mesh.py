@@ -492,7 +492,7 @@ def mesh_candidates(lx, ly, lz, cut, tri_i, vert_x, grid_f, grid_d, cell_start, 
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contacts_among(lx, ly, lz, r, tri_f, tri_i, vert_x, vinc_start, vinc, tol, tris, q0, q1, out):
     """The contacts of a sphere with the triangles ``tris[q0:q1]`` (see :func:`mesh_contacts`).
 
@@ -583,7 +583,7 @@ def contacts_among(lx, ly, lz, r, tri_f, tri_i, vert_x, vinc_start, vinc, tol, t
     return found
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mesh_assign(i, nf, found, feat, nrm, won, base, slot_out):
     """Give sphere i's mesh contacts of this step their history slots.
 
