@@ -111,6 +111,21 @@ def table_mesh_speed() -> str:
     return "\n".join(rows)
 
 
+def table_contact_cost() -> str:
+    """Cost of a sphere-step without contacts and of one touching contact, from docs/data/contact_cost.json."""
+    d = json.loads((DATA / "contact_cost.json").read_text())
+    m = d["machine"]
+    return "\n".join([
+        f"Measured {m['date']}, git `{d['commit']}`, one thread, CPU time; "
+        f"`NUMBA_NUM_THREADS=1 python3 benchmarks/contact_cost.py`.", "",
+        "| bed | spheres | touching pairs | touching walls | listed pairs | contacts per sphere | ns per sphere-step "
+        "| ns per touching contact | share of the time in contacts |", "|---|---|---|---|---|---|---|---|---|",
+        f"| dense box bed at rest | {d['n']} | {d['pairs_touching']} | {d['walls_touching']} | {d['listed_pairs']} "
+        f"| {d['contacts_per_sphere']:.2f} | {d['ns_per_sphere_step_bed']:.0f} | {d['ns_per_contact']:.0f} "
+        f"| {100 * d['contact_share']:.0f} % |",
+        f"| the same spheres apart, no gravity | {d['n']} | 0 | 0 | 0 | 0 | {d['ns_per_sphere_step_free']:.0f} | | |"])
+
+
 def table_mesh_steady() -> str:
     """RC at 20 Hz over 10 cycles (the harness's --cycles 10): mesh, annulus, LIGGGHTS, YADE, from mesh_speed.json."""
     d = json.loads((DATA / "mesh_speed.json").read_text())["steady"]
@@ -125,7 +140,8 @@ def table_mesh_steady() -> str:
             continue
         r = d[key]
         last = ", ".join(f"{w:.0f}" for w in r["work_per_cycle_J"][-4:])
-        rows.append(f"| {code} | {walls} | {r['last4_work_J']:.4g} | {last} | {100 * (r['last4_work_J'] / ref - 1):+.1f} % |")
+        de = 100 * (r["last4_work_J"] / ref - 1)
+        rows.append(f"| {code} | {walls} | {r['last4_work_J']:.4g} | {last} | {de:+.1f} % |")
     return "\n".join(rows)
 
 
@@ -136,8 +152,8 @@ def table_mesh_peers() -> str:
             "| mesh vs LIGGGHTS | mesh vs primitive | mesh vs YADE |", "|---|---|---|---|---|---|---|---|"]
     for peer, r in d.items():
         m, p, lg, yd = r["mesh"]["work_J"], r["primitive"]["work_J"], r["liggghts"]["work_J"], r["yade"]["work_J"]
-        rows.append(f"| {peer} (`{r['mesh_case']}`) | {m:.5g} | {p:.5g} | {lg:.5g} | {yd:.5g} | {100 * (m / lg - 1):+.1f} % "
-                    f"| {100 * (m / p - 1):+.1f} % | {100 * (m / yd - 1):+.1f} % |")
+        rows.append(f"| {peer} (`{r['mesh_case']}`) | {m:.5g} | {p:.5g} | {lg:.5g} | {yd:.5g} "
+                    f"| {100 * (m / lg - 1):+.1f} % | {100 * (m / p - 1):+.1f} % | {100 * (m / yd - 1):+.1f} % |")
     return "\n".join(rows)
 
 
@@ -369,7 +385,9 @@ TABLES = {"bench_speed": table_bench_speed, "bench_threads": table_bench_threads
           "spm_compare": table_spm_compare, "mechanism_orders": table_mechanism_orders,
           "damper_convergence": table_damper_convergence, "ft_dt_series": table_ft_dt_series,
           "poured_capacity": table_poured_capacity,
-          "mesh_speed": table_mesh_speed, "mesh_steady": table_mesh_steady, "mesh_peers": table_mesh_peers, "mesh_vs_primitive": table_mesh_vs_primitive,
+          "mesh_speed": table_mesh_speed, "mesh_steady": table_mesh_steady,
+          "mesh_peers": table_mesh_peers, "contact_cost": table_contact_cost,
+          "mesh_vs_primitive": table_mesh_vs_primitive,
           **_folder_tables("optimize_cable"), **_folder_tables("optimize_cable_mass")}
 MARK = re.compile(r"(<!-- table:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 
