@@ -35,8 +35,8 @@ FIGURES = ROOT / "figures" / "studies"
 class Claim:
     """One seed claim: on study ``study``, ``metric`` along ``axis`` does ``kind``.
 
-    ``kind``: ``"argmax"`` / ``"argmin"`` (the optimum is at ``value``, or at a
-    neighbouring grid value), ``"rises"`` / ``"falls"`` (from the first to the last value,
+    ``kind``: ``"argmax"`` / ``"argmin"`` (the optimum is at the grid point nearest
+    ``value``; otherwise the text says how far that point is from the optimum), ``"rises"`` / ``"falls"`` (from the first to the last value,
     by more than ``tol`` of the larger), ``"flat"`` (within ``tol``), ``"below"``
     (every value under ``value``).  With
     ``by``, the claim holds for each value of that axis (``at`` picks one).
@@ -160,8 +160,11 @@ def judge(claim: Claim, df, meta) -> tuple[str, str]:
         extreme = max(ys) if claim.kind == "argmax" else min(ys)
         best = xs[ys.index(extreme)]
         i = min(range(len(xs)), key=lambda k: abs(xs[k] - claim.value))
-        near = {xs[j] for j in (i - 1, i, i + 1) if 0 <= j < len(xs)}
-        return ("agree" if best in near else "differ"), f"optimum at {_fmt(best)} ({_fmt(extreme)}){steady}"
+        gap = abs(ys[i] - extreme) / max(abs(extreme), 1e-300)
+        text = f"optimum at {_fmt(best)} ({_fmt(extreme)})"
+        if xs[i] != best:
+            text += f"; {100 * gap:.0f} % {'below' if claim.kind == 'argmax' else 'above'} it at {_fmt(xs[i])}"
+        return ("agree" if xs[i] == best else "differ"), text + steady
     if claim.kind == "below":
         text = ", ".join(f"{_fmt(y)} at {_fmt(x)}" for x, y in zip(xs, ys)) + steady
         return ("agree" if max(ys) < claim.value else "differ"), text
