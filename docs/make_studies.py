@@ -36,9 +36,10 @@ class Claim:
     """One seed claim: on study ``study``, ``metric`` along ``axis`` does ``kind``.
 
     ``kind``: ``"argmax"`` / ``"argmin"`` (the optimum is at the grid point nearest
-    ``value``; otherwise the text says how far that point is from the optimum), ``"rises"`` / ``"falls"`` (from the first to the last value,
-    by more than ``tol`` of the larger), ``"flat"`` (within ``tol``), ``"below"``
-    (every value under ``value``).  With
+    ``value``; otherwise the text says how far that point is from the optimum),
+    ``"rises"`` / ``"falls"`` (from the first to the last value, by more than ``tol``
+    of the larger), ``"flat"`` (within ``tol``), ``"below"`` (every value under
+    ``value``).  With
     ``by``, the claim holds for each value of that axis (``at`` picks one).
     """
 

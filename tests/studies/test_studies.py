@@ -289,7 +289,8 @@ values = [20.0, 22.0, 24.0, 26.0, 28.0, 30.0, 32.0, 34.0]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     rows = out / "rows"
     t0 = time.time()
-    while time.time() - t0 < 60 and proc.poll() is None and not (rows.exists() and list(rows.glob("*.parquet"))):
+    # (up to 4 minutes: a worker that finds no cached kernels compiles them first, about a minute)
+    while time.time() - t0 < 240 and proc.poll() is None and not (rows.exists() and list(rows.glob("*.parquet"))):
         time.sleep(0.02)
     time.sleep(0.3)                            # in the middle of the next point
     # When Ctrl-C arrives (as a terminal sends it to the whole process group)
