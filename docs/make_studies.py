@@ -89,7 +89,10 @@ CLAIMS = [
     Claim("pipe_clamp_cavities", "seed 003 §3.4.6", "more cavities dissipate more",
           "container.n_cavities", "energy_per_cycle_J", "rises"),
     Claim("aircraft_amplitude_fill_rate", "seed 002 Fig. 7", "at 1 mm the optimal fill ratio is high (0.48)",
-          "fill_ratio_by_count", "energy_per_cycle_J", "argmax", 0.48, at=("motion.amplitude_m", 0.001)),
+          "fill_ratio_by_count", "energy_per_cycle_J", "argmax", 0.48, at=("motion.amplitude_m", 0.001),
+          reason="one grid step (5 %) from the seed's optimum; fills above 0.48 cannot be placed in these "
+                 "cavities (random insertion with relaxation reaches 0.48, pouring 0.408, docs/case-file.md), "
+                 "so the seed's points 0.51-0.60 failed here"),
     Claim("shaft_rotation", "seed 004 Table 4", "the damping peaks at 90 rpm",
           "motion.rotation_rpm", "energy_per_cycle_J", "argmax", 90.0),
     Claim("shaft_mass_ratio", "seed 004 Table 4", "the damping rises with the mass ratio",
