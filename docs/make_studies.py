@@ -110,8 +110,11 @@ CLAIMS = [
           "from λ 0.727 to 0.909)", "radius_at_constant_mass", "normalized_response", "rises", tol=0.02),
     Claim("cable_amplitude", "seed 001 Fig. 5(b)", "the normalized response hardly changes from 50 to 500 mm",
           "load.amplitude", "normalized_response", "flat", tol=0.15),
-    Claim("cable_frequency", "seed 001 Fig. 5(a)", "the response falls as the frequency rises; about 0.5 at 20 Hz",
+    Claim("cable_frequency", "seed 001 Fig. 5(a)", "the response falls as the frequency rises",
           "load.frequency_hz", "normalized_response", "falls"),
+    Claim("cable_frequency", "seed 001 conclusion 1", "the damper halves the response (RMS acceleration); "
+          "judged at 20 Hz, 100 mm: below 0.55", "load.frequency_hz", "normalized_response", "below", 0.55,
+          at=("load.frequency_hz", 20.0)),
     Claim("cable_time_1hz", "seed 001 Fig. 4", "at 1 Hz the response falls below 0.7 after 1 s (0.40 at 4.2 s); "
           "whole run here, both tensions", "structure.tension_n", "normalized_response", "below", 0.7,
           reason="at 1 Hz the midspan accelerates at about 1 g: the spheres barely lift off (docs/coupling.md)"),
@@ -153,7 +156,7 @@ def judge(claim: Claim, df, meta) -> tuple[str, str]:
     if len(df) < n_points:
         return "untested", f"{len(df)} of {n_points} points stored"
     ok = sel[sel["status"] == "ok"] if "status" in sel else sel
-    if claim.metric not in ok or len(ok) < 2 or ok[claim.metric].isna().any():
+    if claim.metric not in ok or len(ok) < (1 if claim.kind == "below" else 2) or ok[claim.metric].isna().any():
         return "untested", f"{len(ok)} ok point(s) with {claim.metric}"
     g = ok.groupby(claim.axis)[claim.metric].mean().sort_index()
     xs, ys = list(g.index), list(g.values)
