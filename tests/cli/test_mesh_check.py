@@ -82,3 +82,41 @@ def test_cavity_narrower_than_a_sphere_is_refused_when_the_case_loads(tmp_path):
     assert res.returncode == 2 and len(lines) == 1 and "nowhere as wide" in lines[0], res.stderr
     # spheres of 0.4 mm fit in the 1 mm bars: the same mesh loads
     load_case(str(case), ["particles.radius_m=0.0004"])
+
+
+FT_CASE = Path(__file__).resolve().parents[2] / "src/granudamp/case/embedded/floor_tile_mesh.toml"
+FT_MESH = Path(__file__).resolve().parents[2] / "src/granudamp/case/embedded/meshes/FT_container.stl"
+
+
+def _ft_with(tmp_path, regions: str) -> Path:
+    case = tmp_path / "ft_regions.toml"
+    text = FT_CASE.read_text().replace('path = "meshes/FT_container.stl"', f'path = "{FT_MESH}"')
+    case.write_text(text.replace("[contact]", regions + "\n[contact]"))
+    return case
+
+
+def test_mesh_regions_run_and_bad_regions_are_refused_in_one_line(tmp_path):
+    from granudamp.case.build import build
+    from granudamp.case.load import load_case
+
+    floor = """[[container.regions]]
+name = "rubber floor"
+box_m = [[-0.3, -0.1, -0.0111], [0.0, 0.1, -0.0109]]
+material = { density_kg_m3 = 1200.0, youngs_modulus_pa = 1.0e8, poisson_ratio = 0.45 }
+particle_wall = { restitution = 0.8, friction = 0.9, rolling_friction = 0.02 }
+"""
+    b = build(load_case(str(_ft_with(tmp_path, floor))))
+    tri = b.model.mesh.tri_region
+    assert 0 < np.count_nonzero(tri == 1) < tri.size and b.model.wall_pars.shape[0] == 2
+    assert not np.array_equal(b.model.wall_pars[0], b.model.wall_pars[1])
+    bad = {"no triangle": floor.replace("-0.0111], [0.0", "0.5], [0.6").replace("-0.0109]", "0.6]"),
+           "also in region": floor + floor.replace("rubber floor", "again"),
+           "a material or a particle_wall": 'name = "x"\nbox_m = [[0, 0, 0], [1, 1, 1]]\n',
+           "below the second": floor.replace("[-0.3, -0.1, -0.0111], [0.0, 0.1, -0.0109]",
+                                             "[0.3, -0.1, -0.0111], [0.0, 0.1, -0.0109]")}
+    for what, text in bad.items():
+        text = text if text.startswith("[[") else "[[container.regions]]\n" + text
+        res = run("run", str(_ft_with(tmp_path, text)), "--out", str(tmp_path / "out"), "--quiet")
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and what in lines[0] and "container.regions" in lines[0], \
+            res.stderr

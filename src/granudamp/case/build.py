@@ -126,6 +126,14 @@ def build(case: Case, on_batch=None) -> Built:
                            scale(c.particle_particle.restitution))
     pw_par = c.pair_vector(effective_modulus(pm, wm), effective_shear_modulus(pm, wm), c.particle_wall,
                            scale(c.particle_wall.restitution))
+    # a mesh's wall regions: row 0 is the container's own wall, row k region k
+    wall_rows = [pw_par]
+    for r in getattr(case.container, "regions", None) or []:
+        rm = r.material.material() if r.material is not None else wm
+        pair = r.particle_wall if r.particle_wall is not None else c.particle_wall
+        wall_rows.append(c.pair_vector(effective_modulus(pm, rm), effective_shear_modulus(pm, rm), pair,
+                                       scale(pair.restitution)))
+    pw_regions = np.stack(wall_rows)
     ptype, pdata, cstart = container.packed()
     sim = case.simulation
     motion = case_motion(case)
@@ -138,7 +146,8 @@ def build(case: Case, on_batch=None) -> Built:
         skin = sim.skin_fraction * rmin
         return DamperModel(empty, empty, empty, np.zeros(0, np.int64), ptype, pdata, cstart, model_id,
                            bool(c.no_tension), pp_par, pw_par, np.asarray(sim.gravity_m_s2, float), step.dt_s,
-                           skin, motion, mesh=container.mesh_tables(rmax if rmax is not None else rmin, skin)), step
+                           skin, motion, mesh=container.mesh_tables(rmax if rmax is not None else rmin, skin),
+                           pw_regions=pw_regions), step
 
     poured = case.filling.layout == "poured"
     capacity = None

@@ -158,8 +158,9 @@ class TimeStep:
 def time_step(case: Case, rmin_m: float, min_mass_kg: float, period_s: float) -> TimeStep:
     """``dt_fraction`` of the Rayleigh step of the smallest sphere (or ``dt_s``), whole steps per sample.
 
-    The stability estimate is the smaller Rayleigh step of the particle and
-    wall materials at the smallest radius, or the normal law's own limit.
+    The stability estimate is the smallest Rayleigh step of the particle and
+    wall materials (a mesh's regions included) at the smallest radius, or the
+    normal law's own limit.
 
     Raises
     ------
@@ -167,8 +168,9 @@ def time_step(case: Case, rmin_m: float, min_mass_kg: float, period_s: float) ->
         A dt above the stability estimate.
     """
     pm = case.particles.material.material()
-    wm = case.container.material.material()
-    t_r = min(rayleigh_time_step(rmin_m, pm), rayleigh_time_step(rmin_m, wm))
+    walls = [case.container.material] + [r.material for r in getattr(case.container, "regions", None) or []
+                                         if r.material is not None]
+    t_r = min([rayleigh_time_step(rmin_m, pm)] + [rayleigh_time_step(rmin_m, w.material()) for w in walls])
     stable, stable_name = t_r, "Rayleigh time step"
     own = NORMAL_LAWS.get(case.contact.normal_model).stability_time_step(case.contact, min_mass_kg)
     if own is not None and own[0] < stable:

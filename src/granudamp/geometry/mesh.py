@@ -106,6 +106,11 @@ class MeshTables:
         The triangles listed in each cell.
     tri_v : ndarray (T, 3, 3)
         Vertices of each triangle, wound outward (for the signed distance of the filling).
+    tri_region : ndarray (T,) int64
+        The wall region of each triangle (0: the container's own wall material and contact).
+    feat_region : ndarray (4 T + V,) int64
+        The region of each contact feature id (faces, edges and vertices, see
+        :func:`mesh_contacts`): its triangle's (a vertex: its lowest triangle's).
     """
 
     cavity: int
@@ -119,13 +124,16 @@ class MeshTables:
     cell_start: np.ndarray
     cell_tri: np.ndarray
     tri_v: np.ndarray
+    tri_region: np.ndarray
+    feat_region: np.ndarray
 
     @classmethod
     def empty(cls) -> MeshTables:
         """No mesh."""
         return cls(-1, np.zeros((0, N_TF)), np.zeros((0, N_TI), np.int64), np.zeros((0, 3)),
                    np.zeros(1, np.int64), np.zeros((0, 2), np.int64), np.array([0.0, 0.0, 0.0, 1.0, 0.0]),
-                   np.ones(3, np.int64), np.zeros(2, np.int64), np.zeros(0, np.int64), np.zeros((0, 3, 3)))
+                   np.ones(3, np.int64), np.zeros(2, np.int64), np.zeros(0, np.int64), np.zeros((0, 3, 3)),
+                   np.zeros(0, np.int64), np.zeros(1, np.int64))
 
     @property
     def n_slots(self) -> int:
@@ -260,15 +268,22 @@ def mesh_volume_m3(vertices: np.ndarray, faces: np.ndarray) -> float:
 # ---------------------------------------------------------------- the kernel tables
 
 def mesh_tables(vertices: np.ndarray, faces: np.ndarray, rmax_m: float, cavity: int = 0,
-                skin_m: float = 0.0) -> MeshTables:
+                skin_m: float = 0.0, tri_region: np.ndarray | None = None) -> MeshTables:
     """Kernel tables of a checked, outward-wound closed mesh for spheres of radius up to ``rmax_m``.
 
     ``skin_m`` is the Verlet skin of the time loop: the cells list the
     triangles within ``rmax_m + skin_m`` (the reach of a candidate list).
+    ``tri_region`` (T,) gives each triangle's wall region (default: all 0,
+    the container's own); a coplanar patch is one face feature only within
+    one region, so a sphere crossing a flat seam between two regions takes
+    the new region's wall law (its history carried, as across any feature).
     """
     v = np.ascontiguousarray(vertices, float)
     f = np.asarray(faces, np.int64)
     nt = len(f)
+    region = np.zeros(nt, np.int64) if tri_region is None else np.asarray(tri_region, np.int64)
+    if region.shape != (nt,):
+        raise ValueError(f"tri_region has shape {region.shape}, the mesh has {nt} triangles")
     tri = v[f]
     n_out = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     n_in = -n_out / np.linalg.norm(n_out, axis=1)[:, None]
@@ -337,7 +352,7 @@ def mesh_tables(vertices: np.ndarray, faces: np.ndarray, rmax_m: float, cavity: 
     for t in range(nt):
         for e in range(3):
             nb = tri_i[t, 3 * e + 1] // 3
-            if float(n_in[t] @ n_in[nb]) > FLAT_COS:
+            if float(n_in[t] @ n_in[nb]) > FLAT_COS and region[t] == region[nb]:
                 ra, rb = root(t), root(nb)
                 group[max(ra, rb)] = min(ra, rb)
     tri_i[:, TI_PLANE] = [root(t) for t in range(nt)]
@@ -346,7 +361,15 @@ def mesh_tables(vertices: np.ndarray, faces: np.ndarray, rmax_m: float, cavity: 
     vinc = np.asarray([pair for lst in vinc_lists for pair in lst], np.int64).reshape(-1, 2)
     grid_f, grid_d, cell_start, cell_tri = bin_triangles(tri, rmax_m, rmax_m + skin_m)
     tri_v = np.ascontiguousarray(tri)
-    return MeshTables(int(cavity), tri_f, tri_i, v, vinc_start, vinc, grid_f, grid_d, cell_start, cell_tri, tri_v)
+    # the region of each feature id: faces (their patch's lowest triangle) and edges by triangle, vertices by
+    # their lowest triangle
+    feat_region = np.zeros(4 * nt + len(v), np.int64)
+    feat_region[:nt] = region
+    feat_region[nt:4 * nt] = np.repeat(region, 3)
+    has = vert_owner < nt
+    feat_region[4 * nt:][has] = region[vert_owner[has]]
+    return MeshTables(int(cavity), tri_f, tri_i, v, vinc_start, vinc, grid_f, grid_d, cell_start, cell_tri, tri_v,
+                      region, feat_region)
 
 
 def bin_triangles(tri: np.ndarray, rmax_m: float, reach_m: float | None = None, max_cells: int = 2_000_000):

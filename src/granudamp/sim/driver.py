@@ -113,7 +113,7 @@ def mesh_arrays(model: DamperModel, state: State) -> tuple:
         raise ValueError(f"mesh tables reach {m.grid_f[4]:.6g} m, less than the largest radius plus the skin "
                          f"({need:.6g} m): build them with mesh_tables(..., rmax_m, cavity, skin_m)")
     return (m.cavity, m.tri_f, m.tri_i, m.vert_x, m.vinc_start, m.vinc, m.grid_f, m.grid_d, m.cell_start,
-            m.cell_tri, state.mesh_feat, state.mesh_nrm)
+            m.cell_tri, state.mesh_feat, state.mesh_nrm, m.feat_region, model.wall_pars)
 
 
 def container_step_m(model: DamperModel) -> float:

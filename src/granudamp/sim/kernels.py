@@ -186,7 +186,7 @@ def sweep(i0, i1, mode, x, v, w, f, tq, vp, wp, x_ref, disp2, mass, inertia, gra
     mur_w = pw_par[PAR_MU_ROLL]
     mur_p = pp_par[PAR_MU_ROLL]
     (mesh_cav, m_tri_f, m_tri_i, m_vert_x, m_vinc_start, m_vinc, m_grid_f, m_grid_d, m_cell_start, m_cell_tri,
-     m_found, m_slot, m_feat, m_nrm, m_cand, m_ncand, m_xl, m_skin) = mesh
+     m_found, m_slot, m_feat, m_nrm, m_cand, m_ncand, m_xl, m_skin, m_feat_region, m_pw, m_wc) = mesh
     mesh_slots = m_feat.shape[1] if mesh_cav >= 0 else 0
     m_tol = SEAM_TOL * m_grid_f[3]
     m_reach = MESH_LIST_SKIN * m_skin       # a candidate list holds the triangles within r + m_reach ...
@@ -239,6 +239,10 @@ def sweep(i0, i1, mode, x, v, w, f, tq, vp, wp, x_ref, disp2, mass, inertia, gra
                     for ms in range(mesh_slots):   # no contact now or at the last step: the slots stay free
                         m_feat[i, ms] = -1
             for kw in range(npk + nmk):
+                wpar = pw_par           # the wall's law: the container's, or a mesh region's
+                wcn = wc[i, 0]
+                wct = wc[i, 1]
+                wmur = mur_w
                 if kw < npk:
                     kk = k0 + kw
                     slot = i * nslot + kw
@@ -250,6 +254,12 @@ def sweep(i0, i1, mode, x, v, w, f, tq, vp, wp, x_ref, disp2, mass, inertia, gra
                     nlx = m_slot[i, ms, 1]
                     nly = m_slot[i, ms, 2]
                     nlz = m_slot[i, ms, 3]
+                    reg = m_feat_region[m_feat[i, ms]] if m_feat[i, ms] >= 0 else 0
+                    if reg > 0:
+                        wpar = m_pw[reg]
+                        wcn = m_wc[i, reg, 0]
+                        wct = m_wc[i, reg, 1]
+                        wmur = wpar[PAR_MU_ROLL]
                 if delta <= 0.0 and won[slot] == 0:
                     continue
                 nx = nlx
@@ -279,9 +289,9 @@ def sweep(i0, i1, mode, x, v, w, f, tq, vp, wp, x_ref, disp2, mass, inertia, gra
                 cuz = vp[i, 2] - a * (wp[i, 0] * ny - wp[i, 1] * nx) - U2 - rvz
                 mo0 = wall_xi[slot, H_M]  # previous rolling torque about the container axis (x)
                 fx, fy, fz, tx, ty, tz, fn_el, dn, dtg, dfr, ee, fox, foy, foz = contact_force(
-                    law, no_tension, pw_par, delta, nx, ny, nz, cvx, cvy, cvz, cux, cuy, cuz,
-                    ri, wc[i, 0], wc[i, 1], wall_xi, slot, dt)
-                mx, my, mz, drl = rolling_torque(mur_w, fn_el, ri, wp[i, 0] - rot_omega, wp[i, 1],
+                    law, no_tension, wpar, delta, nx, ny, nz, cvx, cvy, cvz, cux, cuy, cuz,
+                    ri, wcn, wct, wall_xi, slot, dt)
+                mx, my, mz, drl = rolling_torque(wmur, fn_el, ri, wp[i, 0] - rot_omega, wp[i, 1],
                                                  wp[i, 2], w[i, 0] - rot_omega, w[i, 1], w[i, 2],
                                                  nx, ny, nz, wc[i, 2], wall_xi, slot, dt)
                 won[slot] = 1
@@ -492,8 +502,9 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
 
     ``mesh_in`` is the container's triangle mesh: (cavity, the
     :class:`granudamp.geometry.mesh.MeshTables` arrays from ``tri_f`` to
-    ``cell_tri``, and the state's ``mesh_feat`` and ``mesh_nrm``, updated);
-    cavity -1 for none.  Each sphere keeps a candidate list of triangles
+    ``cell_tri``, the state's ``mesh_feat`` and ``mesh_nrm``, updated, the
+    tables' ``feat_region`` and the model's ``wall_pars``: a mesh contact on a
+    feature of region k > 0 takes row k's wall law); cavity -1 for none.  Each sphere keeps a candidate list of triangles
     (:func:`granudamp.geometry.mesh.mesh_candidates`, within r +
     ``MESH_LIST_SKIN`` skin), rebuilt inside the contacts sweep, for that
     sphere alone, once it has moved ``MESH_LIST_SKIN`` skin in the container
@@ -529,7 +540,14 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
     wc, won = wall_tables(wall_xi, mass, inertia, law, pw_par, dt)
     own = np.empty((n, 6))         # per sphere: the force and torque of its own contacts (threaded)
     (mesh_cav, m_tri_f, m_tri_i, m_vert_x, m_vinc_start, m_vinc, m_grid_f, m_grid_d, m_cell_start, m_cell_tri,
-     m_feat, m_nrm) = mesh_in
+     m_feat, m_nrm, m_feat_region, m_pw) = mesh_in
+    # per sphere and wall region: the dashpot constants (row 0 is the container's own wall, as wc)
+    m_wc = np.zeros((n if m_pw.shape[0] > 1 else 0, m_pw.shape[0], 2))
+    for i in range(m_wc.shape[0]):
+        for r in range(m_pw.shape[0]):
+            cn, ct_ = damping_constants(law, m_pw[r], mass[i])
+            m_wc[i, r, 0] = cn
+            m_wc[i, r, 1] = ct_
     m_found = np.zeros((n, m_feat.shape[1], 5))   # per sphere: its mesh contacts of the step, and their slots
     m_slot = np.zeros((n, m_feat.shape[1], 4))
     # per sphere: its candidate triangles (-1: to be built), and its container-frame centre when they were
@@ -540,7 +558,7 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
     m_ncand = np.full(n, -1, np.int64)
     m_xl = np.zeros((n, 3))
     mesh = (mesh_cav, m_tri_f, m_tri_i, m_vert_x, m_vinc_start, m_vinc, m_grid_f, m_grid_d, m_cell_start,
-            m_cell_tri, m_found, m_slot, m_feat, m_nrm, m_cand, m_ncand, m_xl, skin)
+            m_cell_tri, m_found, m_slot, m_feat, m_nrm, m_cand, m_ncand, m_xl, skin, m_feat_region, m_pw, m_wc)
     coupled = mtype == MOTION_COUPLED
     nmodes = smodal.shape[1]
     nchunks = max(1, min(n, nchunks))   # contiguous blocks of spheres, one task each

@@ -96,6 +96,9 @@ class DamperModel:
         The structure of a coupled run.
     mesh : MeshTables
         The container's triangle-mesh walls (:mod:`granudamp.geometry.mesh`), if any.
+    pw_regions : ndarray (K, N_PAR), optional
+        Sphere-wall parameters of the mesh's wall regions (``mesh.tri_region``):
+        row 0 the container's own wall (``pw_par``), row k region k.  None: one region.
     """
 
     radius_m: np.ndarray
@@ -115,6 +118,12 @@ class DamperModel:
     motion: Motion
     structure: StructureModel | None = None
     mesh: MeshTables = field(default_factory=MeshTables.empty)
+    pw_regions: np.ndarray | None = None
+
+    @property
+    def wall_pars(self) -> np.ndarray:
+        """Sphere-wall parameters per wall region, (K, N_PAR): row 0 is ``pw_par``."""
+        return self.pw_par[None, :] if self.pw_regions is None else self.pw_regions
 
     @property
     def n(self) -> int:
