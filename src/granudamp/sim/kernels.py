@@ -504,7 +504,8 @@ def run_windows(x, v, w, f, tq, nb_start, nb_j, nb_xi, x_ref, wall_xi, nprim_max
     :class:`granudamp.geometry.mesh.MeshTables` arrays from ``tri_f`` to
     ``cell_tri``, the state's ``mesh_feat`` and ``mesh_nrm``, updated, the
     tables' ``feat_region`` and the model's ``wall_pars``: a mesh contact on a
-    feature of region k > 0 takes row k's wall law); cavity -1 for none.  Each sphere keeps a candidate list of triangles
+    feature of region k > 0 takes row k's wall law); cavity -1 for none.
+    Each sphere keeps a candidate list of triangles
     (:func:`granudamp.geometry.mesh.mesh_candidates`, within r +
     ``MESH_LIST_SKIN`` skin), rebuilt inside the contacts sweep, for that
     sphere alone, once it has moved ``MESH_LIST_SKIN`` skin in the container
