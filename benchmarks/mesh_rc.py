@@ -16,7 +16,9 @@ The steady-state comparison (``steady`` in the JSON) runs the harness's
 warm-up and nine counted cycles, the energy per cycle being the mean work the
 container does on the particles over the last four, for the mesh, the annulus,
 LIGGGHTS and YADE (the peers' stored ``RC_f20_<code>_c10`` runs, or LIGGGHTS
-run now with ``--liggghts``).
+run now with ``--liggghts``); the mesh and the annulus run once more from the
+peers' own initial packing (``geom/RC_particles.txt``, read with
+``filling.layout = "file"``), the start the peer codes use.
 
     NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/mesh_rc.py [--peers ../shared/peers] [--liggghts]
 """
@@ -30,6 +32,8 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 from granudamp.case.load import load_case
 from granudamp.engine import simulate
@@ -51,11 +55,15 @@ def run(name: str) -> dict:
             "excitation_particle_steps_per_s": s["n_particles"] * steps / s["loop_wall_s"]}
 
 
-def run_late(name: str) -> dict:
-    """The harness's 10-cycle protocol: the mean container work of the last 4 of 10 cycles."""
+def run_late(name: str, positions: Path | None = None) -> dict:
+    """The harness's 10-cycle protocol: the mean container work of the last 4 of 10 cycles.
+
+    ``positions``: start from these sphere positions (``filling.layout = "file"``) instead of the case's fill.
+    """
     base, extra = PEER_CASES["RC_f20"]
-    case = load_case(name, extra + ["simulation.warmup_cycles=1", "simulation.counted_cycles=9",
-                                    "output.snapshots_per_cycle=0"])
+    start = [] if positions is None else ["filling.layout=file", f"filling.positions_path={positions}"]
+    case = load_case(name, extra + start + ["simulation.warmup_cycles=1", "simulation.counted_cycles=9",
+                                            "output.snapshots_per_cycle=0"])
     s = simulate(case).summary
     work = s["work_per_cycle_J"]
     return {"case": name, "last4_work_J": sum(work[-4:]) / 4, "work_per_cycle_J": work,
@@ -79,6 +87,12 @@ def main() -> None:
                            env={**os.environ, "PEERS_RESULTS": tmp}, stdout=subprocess.DEVNULL)
         lig = json.loads((res / "RC_f20_liggghts" / "summary.json").read_text())
         steady = {"granudamp_mesh": run_late("ring_cable_mesh"), "granudamp_annulus": run_late("ring_cable")}
+        # the peers' own initial packing (their mesh runs x from 0 to L; the cases centre it)
+        start = np.loadtxt(Path(a.peers) / "geom" / "RC_particles.txt")
+        start[:, 0] -= 0.5 * 0.4587
+        np.savetxt(Path(tmp) / "rc_start.txt", start)
+        steady["granudamp_mesh_peers_start"] = run_late("ring_cable_mesh", Path(tmp) / "rc_start.txt")
+        steady["granudamp_annulus_peers_start"] = run_late("ring_cable", Path(tmp) / "rc_start.txt")
         if a.liggghts:
             subprocess.run([str(Path(a.peers) / "run_peer.sh"), "RC_f20", "liggghts", "--cycles", "10"], check=True,
                            env={**os.environ, "PEERS_RESULTS": tmp}, stdout=subprocess.DEVNULL)

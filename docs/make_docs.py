@@ -130,18 +130,25 @@ def table_mesh_steady() -> str:
     """RC at 20 Hz over 10 cycles (the harness's --cycles 10): mesh, annulus, LIGGGHTS, YADE, from mesh_speed.json."""
     d = json.loads((DATA / "mesh_speed.json").read_text())["steady"]
     ref = d["liggghts_mesh"]["last4_work_J"]
-    rows = ["| code | walls | work per cycle, last 4 of 10 cycles (J) | cycles 7-10 (J) | vs LIGGGHTS |",
-            "|---|---|---|---|---|"]
-    for key, code, walls in (("liggghts_mesh", "LIGGGHTS 3.8", "576-triangle mesh"),
-                             ("yade_mesh", "YADE 2023", "576-triangle mesh"),
-                             ("granudamp_mesh", "granudamp", "576-triangle mesh (same file)"),
-                             ("granudamp_annulus", "granudamp", "exact annulus")):
+    rows = ["| code | walls | start | cycle 2 (J) | work per cycle, last 4 of 10 cycles (J) | cycles 7-10 (J) "
+            "| vs LIGGGHTS |", "|---|---|---|---|---|---|---|"]
+    for key, code, walls, start in (("liggghts_mesh", "LIGGGHTS 3.8", "576-triangle mesh", "the peers' packing"),
+                                    ("yade_mesh", "YADE 2023", "576-triangle mesh", "the peers' packing"),
+                                    ("granudamp_mesh_peers_start", "granudamp", "576-triangle mesh (same file)",
+                                     "the peers' packing"),
+                                    ("granudamp_annulus_peers_start", "granudamp", "exact annulus",
+                                     "the peers' packing"),
+                                    ("granudamp_mesh", "granudamp", "576-triangle mesh (same file)",
+                                     "its own random fill"),
+                                    ("granudamp_annulus", "granudamp", "exact annulus", "its own random fill")):
         if key not in d:
             continue
         r = d[key]
-        last = ", ".join(f"{w:.0f}" for w in r["work_per_cycle_J"][-4:])
+        w = r["work_per_cycle_J"]
+        second = w[1] if len(w) == 10 else w[0]      # the harness lists the warm-up cycle too
+        last = ", ".join(f"{x:.0f}" for x in w[-4:])
         de = 100 * (r["last4_work_J"] / ref - 1)
-        rows.append(f"| {code} | {walls} | {r['last4_work_J']:.4g} | {last} | {de:+.1f} % |")
+        rows.append(f"| {code} | {walls} | {start} | {second:.0f} | {r['last4_work_J']:.4g} | {last} | {de:+.1f} % |")
     return "\n".join(rows)
 
 

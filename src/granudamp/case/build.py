@@ -14,11 +14,13 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from ..core.errors import CaseError
 from ..filling import FillError, place
+from ..filling.from_file import read_positions
 from ..filling.poured import CAPACITY_SEED, pour, poured_capacity, split_by_capacity
 from ..geometry.containers.base import Container
 from ..physics.contact import NORMAL_LAWS
@@ -182,6 +184,10 @@ def build(case: Case, on_batch=None) -> Built:
         if capacity is not None:
             filling_info.update(poured_capacity=capacity["total"], poured_capacity_per_cavity=capacity["per_cavity"],
                                 poured_capacity_fill_ratio=capacity["fill_ratio"], fill_rate=n / capacity["total"])
+    elif case.filling.layout == "file":
+        path = Path(case.filling.positions_path).expanduser()
+        pos, radii, cavity_of = read_positions(path if path.is_absolute() else Path(case.base_dir) / path, radii,
+                                               container, chosen)
     else:
         cavity_of = np.asarray(chosen, np.int64)[np.arange(n) % len(chosen)]
         cavity_of.sort(kind="stable")

@@ -92,8 +92,10 @@ class FillingSpec(Strict):
     ``fill_rate`` with ``full_count`` (with ``layout = "poured"``: a fraction
     of the poured capacity, computed and cached, so no ``full_count``).
     ``layout`` is ``random`` (random addition, relaxed where it jams),
-    ``grid`` or ``poured`` (batches poured in above the bed and settled under
-    gravity, :mod:`granudamp.filling.poured`).  ``seed`` seeds the random
+    ``grid``, ``poured`` (batches poured in above the bed and settled under
+    gravity, :mod:`granudamp.filling.poured`) or ``file`` (``count`` spheres
+    read from ``positions_path``, relative to the case file,
+    :mod:`granudamp.filling.from_file`).  ``seed`` seeds the random
     placement and random radii: the same case and seed give bitwise the same
     numbers.
     """
@@ -104,7 +106,8 @@ class FillingSpec(Strict):
     system_mass_kg: float | None = Field(default=None, gt=0)
     fill_rate: float | None = Field(default=None, gt=0)
     full_count: int | None = Field(default=None, ge=1)
-    layout: Literal["random", "grid", "poured"] = "random"
+    layout: Literal["random", "grid", "poured", "file"] = "random"
+    positions_path: str | None = Field(default=None, min_length=1)
     grid_counts: list[int] | None = None
     grid_gap_m: float = Field(default=1e-5, ge=0)
     cavities: list[int] | None = None
@@ -129,6 +132,10 @@ class FillingSpec(Strict):
         if self.fill_ratio is not None and self.fill_ratio > RANDOM_CLOSE_PACKING:
             raise ValueError(f"fill_ratio {self.fill_ratio} is above random close packing "
                              f"({RANDOM_CLOSE_PACKING})")
+        if (self.layout == "file") != (self.positions_path is not None):
+            raise ValueError("positions_path goes with layout = \"file\" (and the file layout needs it)")
+        if self.layout == "file" and self.count is None:
+            raise ValueError("the file layout needs count, the number of rows of positions_path")
         if self.layout == "grid":
             if self.grid_counts is None or len(self.grid_counts) != 3 or min(self.grid_counts) < 1:
                 raise ValueError("the grid layout needs grid_counts, three integers >= 1")
