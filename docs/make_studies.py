@@ -36,7 +36,8 @@ class Claim:
     """One seed claim: on study ``study``, ``metric`` along ``axis`` does ``kind``.
 
     ``kind``: ``"argmax"`` / ``"argmin"`` (the optimum is at the grid point nearest
-    ``value``; otherwise the text says how far that point is from the optimum),
+    ``value``, or within ``value = (lo, hi)``; otherwise the text says how far that
+    point is from the optimum),
     ``"rises"`` / ``"falls"`` (from the first to the last value, by more than ``tol``
     of the larger), ``"flat"`` (within ``tol``), ``"below"`` (every value under
     ``value``).  With
@@ -49,7 +50,7 @@ class Claim:
     axis: str
     metric: str
     kind: str
-    value: float | None = None
+    value: float | tuple | None = None
     tol: float = 0.1
     at: tuple | None = None      # (axis, value): judge only the points with this value
     reason: str = ""             # why they differ, where known
@@ -88,11 +89,14 @@ CLAIMS = [
           "contact.particle_particle.friction", "energy_per_cycle_J", "rises"),
     Claim("pipe_clamp_cavities", "seed 003 §3.4.6", "more cavities dissipate more",
           "container.n_cavities", "energy_per_cycle_J", "rises"),
-    Claim("aircraft_amplitude_fill_rate", "seed 002 Fig. 7", "at 1 mm the optimal fill ratio is high (0.48)",
-          "fill_ratio_by_count", "energy_per_cycle_J", "argmax", 0.48, at=("motion.amplitude_m", 0.001),
-          reason="one grid step (5 %) from the seed's optimum; fills above 0.48 cannot be placed in these "
-                 "cavities (random insertion with relaxation reaches 0.48, pouring 0.408, docs/case-file.md), "
-                 "so the seed's points 0.51-0.60 failed here"),
+    Claim("aircraft_amplitude_fill_rate", "seed 002 Figs. 6-7", "at A = 1 mm the optimal fill rate of 3 mm spheres "
+          "is 90-100 % of the poured capacity", "filling.fill_rate", "energy_per_cycle_J", "argmax", (0.9, 1.0),
+          at=("motion.amplitude_m", 0.001)),
+    Claim("aircraft_amplitude_fill_rate", "seed 002 Fig. 7(b)", "the optimal fill rate falls as the amplitude grows",
+          "motion.amplitude_m", "optimal_fill_rate", "falls"),
+    Claim("aircraft_fill_rate_size", "seed 002 Fig. 6", "at A = 1 mm the optimal fill rate of 2 mm spheres is "
+          "75-97 %", "filling.fill_rate", "energy_per_cycle_J", "argmax", (0.75, 0.97),
+          at=("particles.radius_m", 0.001)),
     Claim("shaft_rotation", "seed 004 Table 4", "the damping peaks at 90 rpm",
           "motion.rotation_rpm", "energy_per_cycle_J", "argmax", 90.0),
     Claim("shaft_mass_ratio", "seed 004 Table 4", "the damping rises with the mass ratio",
@@ -143,6 +147,16 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _optimal_fill_rate(ok):
+    """Per amplitude, the fill rate of the largest energy per cycle (seed 002 Fig. 7(b))."""
+    best = ok.loc[ok.groupby("motion.amplitude_m")["energy_per_cycle_J"].idxmax()]
+    return best.assign(optimal_fill_rate=best["filling.fill_rate"])
+
+
+#: Metrics derived from a study's rows (one row per value of the claim's axis).
+DERIVED = {"optimal_fill_rate": _optimal_fill_rate}
+
+
 def judge(claim: Claim, df, meta) -> tuple[str, str]:
     """(verdict, what granudamp gives) for one claim; untested when its points are not all stored ok."""
     if df is None:
@@ -156,6 +170,8 @@ def judge(claim: Claim, df, meta) -> tuple[str, str]:
     if len(df) < n_points:
         return "untested", f"{len(df)} of {n_points} points stored"
     ok = sel[sel["status"] == "ok"] if "status" in sel else sel
+    if claim.metric in DERIVED and len(ok):
+        ok = DERIVED[claim.metric](ok)
     if claim.metric not in ok or len(ok) < (1 if claim.kind == "below" else 2) or ok[claim.metric].isna().any():
         return "untested", f"{len(ok)} ok point(s) with {claim.metric}"
     g = ok.groupby(claim.axis)[claim.metric].mean().sort_index()
@@ -166,12 +182,15 @@ def judge(claim: Claim, df, meta) -> tuple[str, str]:
     if claim.kind in ("argmax", "argmin"):
         extreme = max(ys) if claim.kind == "argmax" else min(ys)
         best = xs[ys.index(extreme)]
-        i = min(range(len(xs)), key=lambda k: abs(xs[k] - claim.value))
-        gap = abs(ys[i] - extreme) / max(abs(extreme), 1e-300)
+        lo, hi = claim.value if isinstance(claim.value, tuple) else (claim.value, claim.value)
+        inside = [k for k in range(len(xs)) if lo <= xs[k] <= hi] or \
+            [min(range(len(xs)), key=lambda k: abs(xs[k] - claim.value))]
+        near = max(inside, key=lambda k: ys[k]) if claim.kind == "argmax" else min(inside, key=lambda k: ys[k])
+        gap = abs(ys[near] - extreme) / max(abs(extreme), 1e-300)
         text = f"optimum at {_fmt(best)} ({_fmt(extreme)})"
-        if xs[i] != best:
-            text += f"; {100 * gap:.0f} % {'below' if claim.kind == 'argmax' else 'above'} it at {_fmt(xs[i])}"
-        return ("agree" if xs[i] == best else "differ"), text + steady
+        if xs[near] != best:
+            text += f"; {100 * gap:.0f} % {'below' if claim.kind == 'argmax' else 'above'} it at {_fmt(xs[near])}"
+        return ("agree" if xs[near] == best else "differ"), text + steady
     if claim.kind == "below":
         text = ", ".join(f"{_fmt(y)} at {_fmt(x)}" for x, y in zip(xs, ys)) + steady
         return ("agree" if max(ys) < claim.value else "differ"), text
@@ -220,6 +239,8 @@ def tables_section(data: Path, figures: Path | None, page_dir: Path = ROOT, draw
             if draw:
                 from granudamp.studies.plots import plot_study
 
+                for old in (figures / folder.name).glob("*.png"):    # figures of an earlier grid go
+                    old.unlink()
                 for p in plot_study(folder):        # drawn into <folder>/figures/, moved beside the page
                     target = figures / folder.name / p.name
                     target.parent.mkdir(parents=True, exist_ok=True)

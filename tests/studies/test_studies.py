@@ -342,3 +342,18 @@ def test_simulation_threads_is_not_part_of_a_points_key():
     assert case_key(plain) == case_key(threaded)
     finer = load_case("floor_tile", ["simulation.dt_fraction=0.1"]).model_dump(mode="json")
     assert case_key(plain) != case_key(finer)
+
+
+def test_seed_002_fill_rates_are_of_the_poured_capacity_and_plan_at_100_percent():
+    """The seed's fill rate is a fraction of what pours in; setting the poured layout drops full_count."""
+    from granudamp.case.load import validate_case
+    from granudamp.case.plan import plan
+
+    s = studies.load_study("aircraft_amplitude_fill_rate")
+    pts = s.points()
+    assert len(pts) == 72
+    for p in pts:
+        f = p["case"]["filling"]
+        assert f["layout"] == "poured" and f.get("full_count") is None
+    full = [p for p in pts if p["params"]["filling.fill_rate"] == 1.0]
+    assert full and plan(validate_case(full[0]["case"])).n_particles > 0

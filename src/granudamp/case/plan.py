@@ -235,7 +235,10 @@ def plan(case: Case) -> Plan:
     if isinstance(n, float) and math.isfinite(n) and n < 1e15:
         n = round(n)                         # as build() rounds it
     p = case.particles
-    if p.radius_m is not None:                # one radius: the fill ratio is exact before placing
+    # one radius: the fill ratio is exact before placing (but for a fill rate of the poured capacity, where
+    # n is only the random-close-packing bound and build() checks the capacity itself)
+    poured_bound = case.filling.fill_rate is not None and case.filling.full_count is None
+    if p.radius_m is not None and not poured_bound:
         vol = 4.0 / 3.0 * math.pi * p.radius_m ** 3
         if vol > 0:
             check_fill(n, n * vol / volume, volume, vol)

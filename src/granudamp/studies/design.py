@@ -12,7 +12,9 @@ An axis key is a dotted case key, or one of the derived keys:
     hash) names a count.
 
 Setting one of ``filling.count``, ``fill_ratio``, ``mass_ratio``, ``fill_rate``
-removes the others, so an axis over any of them needs no extra overrides.
+removes the others, so an axis over any of them needs no extra overrides;
+setting ``filling.layout = "poured"`` removes ``full_count`` (the poured
+capacity is the count at 100 %).
 
 Each point resolves to a fully validated case (a plain dict, every default
 filled in) and a stable hash key of it; :func:`run_study` runs the points not
@@ -233,6 +235,8 @@ def _set(data: dict, key: str, value) -> None:
     if parts[0] == "filling" and len(parts) == 2 and parts[1] in AMOUNT_KEYS:
         for k in AMOUNT_KEYS:
             data.get("filling", {}).pop(k, None)
+    if key == "filling.layout" and value == "poured":
+        data.get("filling", {}).pop("full_count", None)
     if parts[0] == "particles" and len(parts) == 2 and parts[1] in ("radius_m", "radii_m", "distribution"):
         for k in ("radius_m", "radii_m", "counts", "distribution"):
             data.get("particles", {}).pop(k, None)
