@@ -33,6 +33,8 @@ def test_positions_are_taken_bitwise_and_sorted_by_cavity(tmp_path):
     want = np.array([[0.0, 0.0, 0.0], [0.1, 0.02, 0.0], [-0.2, -0.04, 0.0]])
     assert np.array_equal(b.positions_m, want)
     assert b.model.n == 3
+    csv = "# x, y, z\n0.0, 0.0, 0.0\n0.1,0.02,0.0\n-0.2, -0.04, 0.0\n"          # commas work too
+    assert np.array_equal(build(load_case(str(_case(tmp_path, csv, 3)))).positions_m, want)
 
 
 @pytest.mark.parametrize("rows, count, words", [
