@@ -184,7 +184,7 @@ def judge(claim: Claim, df, meta) -> tuple[str, str]:
         best = xs[ys.index(extreme)]
         lo, hi = claim.value if isinstance(claim.value, tuple) else (claim.value, claim.value)
         inside = [k for k in range(len(xs)) if lo <= xs[k] <= hi] or \
-            [min(range(len(xs)), key=lambda k: abs(xs[k] - claim.value))]
+            [min(range(len(xs)), key=lambda k: abs(xs[k] - 0.5 * (lo + hi)))]
         near = max(inside, key=lambda k: ys[k]) if claim.kind == "argmax" else min(inside, key=lambda k: ys[k])
         gap = abs(ys[near] - extreme) / max(abs(extreme), 1e-300)
         text = f"optimum at {_fmt(best)} ({_fmt(extreme)})"
