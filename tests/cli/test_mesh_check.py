@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import trimesh
 
 from granudamp.geometry.mesh import voxel_surface
@@ -114,9 +115,17 @@ particle_wall = { restitution = 0.8, friction = 0.9, rolling_friction = 0.02 }
            "a material or a particle_wall": 'name = "x"\nbox_m = [[0, 0, 0], [1, 1, 1]]\n',
            "below the second": floor.replace("[-0.3, -0.1, -0.0111], [0.0, 0.1, -0.0109]",
                                              "[0.3, -0.1, -0.0111], [0.0, 0.1, -0.0109]")}
-    for what, text in bad.items():
+    from granudamp.case.load import CaseError
+
+    for k, (what, text) in enumerate(bad.items()):
         text = text if text.startswith("[[") else "[[container.regions]]\n" + text
-        res = run("run", str(_ft_with(tmp_path, text)), "--out", str(tmp_path / "out"), "--quiet")
+        case = _ft_with(tmp_path, text)
+        if k:                       # in this process; the CLI's one line once (each run is a process start)
+            with pytest.raises(CaseError, match="container.regions") as exc:
+                load_case(str(case))
+            assert what in str(exc.value)
+            continue
+        res = run("run", str(case), "--out", str(tmp_path / "out"), "--quiet")
         lines = res.stderr.strip().splitlines()
         assert res.returncode == 2 and len(lines) == 1 and what in lines[0] and "container.regions" in lines[0], \
             res.stderr

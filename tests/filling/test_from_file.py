@@ -50,6 +50,8 @@ def test_bad_positions_are_one_line_naming_the_key(tmp_path, rows, count, words)
     with pytest.raises(FillError, match="filling.positions_path") as exc:
         build(load_case(str(case)))
     assert words in str(exc.value)
+    if "overlap" not in words:      # the CLI's one line is checked once (each run is a process start)
+        return
     res = subprocess.run([sys.executable, "-m", "granudamp", "run", str(case), "--out", str(tmp_path / "out"),
                           "--quiet"], capture_output=True, text=True)
     errors = [x for x in res.stderr.strip().splitlines() if x.startswith("granudamp: error:")]
