@@ -12,6 +12,7 @@ match the case's radii (``particles``).
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
@@ -46,8 +47,8 @@ def read_positions(path: Path, radii: np.ndarray, container: Container, chosen: 
     key = "filling.positions_path"
     if not path.is_file():
         raise FillError(f"{key}: {path} is not a file")
-    try:
-        data = np.loadtxt(path, comments="#", delimiter=None if b"," not in path.read_bytes() else ",", ndmin=2)
+    try:       # commas or whitespace between the numbers: read once, commas as spaces
+        data = np.loadtxt(io.StringIO(path.read_text().replace(",", " ")), comments="#", ndmin=2)
     except ValueError as exc:
         raise FillError(f"{key}: {path.name}: not a table of numbers ({str(exc).splitlines()[0]})") from None
     if data.shape[1] not in (3, 4):
