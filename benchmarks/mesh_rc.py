@@ -87,9 +87,9 @@ def main() -> None:
                            env={**os.environ, "PEERS_RESULTS": tmp}, stdout=subprocess.DEVNULL)
         lig = json.loads((res / "RC_f20_liggghts" / "summary.json").read_text())
         steady = {"granudamp_mesh": run_late("ring_cable_mesh"), "granudamp_annulus": run_late("ring_cable")}
-        # the peers' own initial packing (their mesh runs x from 0 to L; the cases centre it)
+        # the peers' own initial packing, moved as the case moves their mesh (translate_m)
         start = np.loadtxt(Path(a.peers) / "geom" / "RC_particles.txt")
-        start[:, 0] -= 0.5 * 0.4587
+        start[:, :3] += load_case("ring_cable_mesh").container.translate_m
         np.savetxt(Path(tmp) / "rc_start.txt", start)
         steady["granudamp_mesh_peers_start"] = run_late("ring_cable_mesh", Path(tmp) / "rc_start.txt")
         steady["granudamp_annulus_peers_start"] = run_late("ring_cable", Path(tmp) / "rc_start.txt")

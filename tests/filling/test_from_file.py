@@ -73,7 +73,7 @@ def test_the_key_and_the_layout_go_together(tmp_path):
 @pytest.mark.skipif(not PEERS_RC.exists(), reason="the peers' harness is not next to this checkout")
 def test_the_peers_ring_packing_loads_into_the_ring_mesh_and_the_annulus(tmp_path):
     p = np.loadtxt(PEERS_RC)
-    p[:, 0] -= 0.22935                          # the peers' mesh runs x from 0 to L; the case centres it
+    p[:, :3] += load_case("ring_cable_mesh").container.translate_m     # moved as the case moves their mesh
     np.savetxt(tmp_path / "rc.txt", p)
     for name in ("ring_cable", "ring_cable_mesh"):
         b = build(load_case(name, ["filling.layout=file", f"filling.positions_path={tmp_path / 'rc.txt'}"]))
