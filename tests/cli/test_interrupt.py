@@ -13,9 +13,9 @@ import h5py
 import numpy as np
 import pytest
 
-SHORT_FT = ["--set", "motion.frequency_hz=5", "--set", "motion.amplitude_m=0.02", "--set",
-            "simulation.counted_cycles=3", "--set", "filling.settle_max_s=0.1", "--quiet", "--no-plots"]
-SHORT_CABLE = ["--set", "structure.duration_s=1.0", "--set", "filling.settle_max_s=0.1",
+SHORT_FT = ["--set", "motion.frequency_hz=10", "--set", "motion.amplitude_m=0.02", "--set",
+            "simulation.counted_cycles=2", "--set", "filling.settle_max_s=0.1", "--quiet", "--no-plots"]
+SHORT_CABLE = ["--set", "structure.duration_s=0.5", "--set", "filling.settle_max_s=0.1",
                "--set", "filling.settle_min_s=0.1", "--quiet", "--no-plots"]
 WALL = {"wall_s", "loop_wall_s", "particle_steps_per_s", "settle_loop_wall_s", "settle_particle_steps_per_s"}
 

@@ -13,7 +13,8 @@ GOLDEN = Path(__file__).parent / "golden" / "validate_quick.json"
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("validation") / "v"
-    res = subprocess.run([sys.executable, "-m", "granudamp", "validate", "--quick", "--out", str(out)],
+    # two worker processes (CI has two cores): the damper cases, FT at 1 Hz the longest, run side by side
+    res = subprocess.run([sys.executable, "-m", "granudamp", "validate", "--quick", "--workers", "2", "--out", str(out)],
                          capture_output=True, text=True, timeout=900)
     return res, out
 

@@ -736,15 +736,26 @@ def signed_distance(points, tri_v):
     angles, van Oosterom & Strackee 1983), exact for a closed outward-wound mesh.
     """
     n = points.shape[0]
+    nt = tri_v.shape[0]
     out = np.empty(n)
+    box_lo = np.empty((nt, 3))      # each triangle's bounding box: the exact distance only where it can win
+    box_hi = np.empty((nt, 3))
+    for t in range(nt):
+        for d in range(3):
+            box_lo[t, d] = min(tri_v[t, 0, d], tri_v[t, 1, d], tri_v[t, 2, d])
+            box_hi[t, d] = max(tri_v[t, 0, d], tri_v[t, 1, d], tri_v[t, 2, d])
     for i in range(n):
         px, py, pz = points[i, 0], points[i, 1], points[i, 2]
         best = 1e300
         wind = 0.0
-        for t in range(tri_v.shape[0]):
-            d2 = _closest_on_triangle(px, py, pz, tri_v[t, 0], tri_v[t, 1], tri_v[t, 2])
-            if d2 < best:
-                best = d2
+        for t in range(nt):
+            gx = max(box_lo[t, 0] - px, 0.0, px - box_hi[t, 0])
+            gy = max(box_lo[t, 1] - py, 0.0, py - box_hi[t, 1])
+            gz = max(box_lo[t, 2] - pz, 0.0, pz - box_hi[t, 2])
+            if gx * gx + gy * gy + gz * gz < best:
+                d2 = _closest_on_triangle(px, py, pz, tri_v[t, 0], tri_v[t, 1], tri_v[t, 2])
+                if d2 < best:
+                    best = d2
             ax, ay, az = tri_v[t, 0, 0] - px, tri_v[t, 0, 1] - py, tri_v[t, 0, 2] - pz
             bx, by, bz = tri_v[t, 1, 0] - px, tri_v[t, 1, 1] - py, tri_v[t, 1, 2] - pz
             cx, cy, cz = tri_v[t, 2, 0] - px, tri_v[t, 2, 1] - py, tri_v[t, 2, 2] - pz
