@@ -8,8 +8,12 @@ counted cycles, the harness's dt) on the embedded mesh case
 analytic primitive (``granudamp validate``'s case), and compares the mean
 work the container does on the particles per counted cycle (what the harness
 measures) with the peers' stored runs (``<peers>/results/<case>_<code>/summary.json``).
+FT's grid start disorders over about six cycles (docs/validation.md), so
+``ft_late`` runs the mesh over the 11 cycles LIGGGHTS completed in the long
+FT run (``docs/data/ft_long_peer.json``: the same settling, no warm-up,
+work per cycle), and the box the same way, and compares cycles 7-11.
 RC, whose energy keeps rising for six cycles, is compared over ten cycles by
-``benchmarks/mesh_rc.py``.  Writes ``docs/data/mesh_peers.json``; ``python3
+``benchmarks/mesh_rc.py`` and ``benchmarks/mesh_rc_ensemble.py``.  Writes ``docs/data/mesh_peers.json``; ``python3
 docs/make_docs.py`` turns it into a table of docs/performance.md.
 
     NUMBA_NUM_THREADS=1 python3 benchmarks/mesh_peers.py [--peers ../shared/peers]
@@ -23,6 +27,7 @@ from pathlib import Path
 
 from granudamp.case.load import load_case
 from granudamp.engine import simulate
+from granudamp.io.atomic import write_text_atomic
 from granudamp.verify.peers import PEER_CASES, PROTOCOL, granudamp_case
 
 HERE = Path(__file__).resolve().parents[1]
@@ -58,8 +63,17 @@ def main() -> None:
                 row[code] = {"work_J": p["E_per_cycle"], "work_per_cycle_J": p["W_per_cycle"][1:]}
         out[peer] = row
         print(peer, json.dumps({k: v["work_J"] for k, v in row.items() if isinstance(v, dict)}), flush=True)
-    Path(a.out).write_text(json.dumps({"command": "NUMBA_NUM_THREADS=1 python3 benchmarks/mesh_peers.py",
-                                       "cases": out}, indent=1) + "\n")
+    long = json.loads((HERE / "docs" / "data" / "ft_long_peer.json").read_text())
+    n = len(long["liggghts_work_J"])
+    name, ov = MESH_CASES["FT_A0.1"]
+    over = ov + SETTLE + ["simulation.warmup_cycles=0", f"simulation.counted_cycles={n}", "output.snapshots_per_cycle=0"]
+    late = {"mesh_case": name, "overrides": over, "cycles": [7, n],
+            "mesh_work_per_cycle_J": simulate(load_case(name, over)).summary["work_per_cycle_J"],
+            "box_work_per_cycle_J": simulate(load_case("floor_tile", over)).summary["work_per_cycle_J"],
+            "liggghts_work_per_cycle_J": long["liggghts_work_J"], "source": "docs/data/ft_long_peer.json (LIGGGHTS)"}
+    print("FT late", json.dumps({k: sum(v[6:n]) / (n - 6) for k, v in late.items() if k.endswith("_J")}), flush=True)
+    write_text_atomic(Path(a.out), json.dumps({"command": "NUMBA_NUM_THREADS=1 python3 benchmarks/mesh_peers.py",
+                                               "cases": out, "ft_late": late}, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -164,15 +164,53 @@ def table_mesh_peers() -> str:
     return "\n".join(rows)
 
 
+def table_mesh_ft_late() -> str:
+    """FT's mesh, box and LIGGGHTS over 11 cycles, early and late windows, from docs/data/mesh_peers.json."""
+    d = json.loads((DATA / "mesh_peers.json").read_text())["ft_late"]
+    sides = (("granudamp, mesh", "mesh_work_per_cycle_J"), ("granudamp, box", "box_work_per_cycle_J"),
+             ("LIGGGHTS, same STL", "liggghts_work_per_cycle_J"))
+    n = d["cycles"][1]
+    rows = ["| cycles | " + " | ".join(f"{s} (J)" for s, _ in sides) + " | mesh vs LIGGGHTS | mesh vs box |",
+            "|---|---|---|---|---|---|"]
+    for a, b in ((2, 6), (7, n)):
+        m = [sum(d[k][a - 1:b]) / (b - a + 1) for _, k in sides]
+        rows.append(f"| {a}–{b} | " + " | ".join(f"{x:.4g}" for x in m)
+                    + f" | {100 * (m[0] / m[2] - 1):+.1f} % | {100 * (m[0] / m[1] - 1):+.1f} % |")
+    return "\n".join(rows)
+
+
+def table_mesh_rc_ensemble() -> str:
+    """RC's late energy per cycle from the peers' lattice and from moved copies, from docs/data/mesh_rc_ensemble.json."""
+    d = json.loads((DATA / "mesh_rc_ensemble.json").read_text())
+    codes = ("liggghts", "granudamp_mesh", "granudamp_annulus")
+    rows = ["| start | each sphere moved by (mm) | LIGGGHTS 3.8, mesh (J) | granudamp, same mesh (J) "
+            "| granudamp, exact annulus (J) |", "|---|---|---|---|---|"]
+    for r in d["runs"]:
+        name = "the peers' lattice" if r["start"] == 0 else f"moved copy {r['start']}"
+        rows.append(f"| {name} | {1e3 * r['moved_m']:g} | " + " | ".join(f"{r[c]['last4_work_J']:.0f}" for c in codes)
+                    + " |")
+    m = d["moved_starts"]
+    n = sum(1 for r in d["runs"] if r["start"])
+    rows.append(f"| **mean of the {n} moved copies** ± SE | | "
+                + " | ".join(f"**{m[c]['mean_J']:.0f}** ± {m[c]['se_J']:.0f}" for c in codes) + " |")
+    lb = d["last_bit"]
+    rows.append(f"| moved copy {lb['start']}, sphere {lb['sphere']}'s x changed by {lb['x_change_m']:.2g} m (its last bit) "
+                f"| | | {lb['granudamp_mesh']['last4_work_J']:.0f} | |")
+    rows.append("| vs LIGGGHTS ± SE | | | " + " | ".join(
+        f"{100 * m[c]['vs_liggghts']:+.1f} % ± {100 * m[c]['vs_liggghts_se']:.1f} %" for c in codes[1:]) + " |")
+    return "\n".join(rows)
+
+
 def table_mesh_vs_primitive() -> str:
     """The same damper as a mesh and as its primitive, from docs/data/mesh_vs_primitive.json."""
     d = json.loads((DATA / "mesh_vs_primitive.json").read_text())
-    rows = ["| pair | spheres | dt (s) | cycles | E mesh (J) | E primitive (J) | SE primitive | mesh vs primitive "
-            "| allowed | result | loop mesh / primitive (s) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| pair | spheres | dt (s) | seeds x cycles | E mesh (J) | E primitive (J) | SE primitive "
+            "| mesh vs primitive | allowed | result | loop mesh / primitive (s) |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (label, r), ok in zip(d["pairs"].items(), d["passed"]):
         m, a = r["mesh"], r["primitive"]
         de = m["energy_per_cycle_J"] / a["energy_per_cycle_J"] - 1.0
-        rows.append(f"| {label} | {a['n_particles']} | {a['dt_s']:.4g} | {len(a['dissipated_per_cycle_J'])} "
+        rows.append(f"| {label} | {a['n_particles']} | {a['dt_s']:.4g} | {len(a['seeds'])} x {a['counted_cycles']} "
                     f"| {m['energy_per_cycle_J']:.4g} | {a['energy_per_cycle_J']:.4g} "
                     f"| {100 * r['primitive_se_J'] / a['energy_per_cycle_J']:.2g} % | {100 * de:+.2f} % "
                     f"| ±{100 * d['tolerance']:g} % | {'pass' if ok else 'FAIL'} "
@@ -393,8 +431,8 @@ TABLES = {"bench_speed": table_bench_speed, "bench_threads": table_bench_threads
           "damper_convergence": table_damper_convergence, "ft_dt_series": table_ft_dt_series,
           "poured_capacity": table_poured_capacity,
           "mesh_speed": table_mesh_speed, "mesh_steady": table_mesh_steady,
-          "mesh_peers": table_mesh_peers, "contact_cost": table_contact_cost,
-          "mesh_vs_primitive": table_mesh_vs_primitive,
+          "mesh_peers": table_mesh_peers, "mesh_ft_late": table_mesh_ft_late, "contact_cost": table_contact_cost,
+          "mesh_vs_primitive": table_mesh_vs_primitive, "mesh_rc_ensemble": table_mesh_rc_ensemble,
           **_folder_tables("optimize_cable"), **_folder_tables("optimize_cable_mass")}
 MARK = re.compile(r"(<!-- table:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 

@@ -7,17 +7,20 @@ L-shaped room of cubes (:func:`granudamp.geometry.mesh.voxel_surface`) along
 the feature's normal; the rebound speed and the number of contact steps must
 be the plane primitive's (restitution to 1e-9, contact steps equal).
 
-The damper comparison (:func:`mesh_vs_primitive`) runs each embedded mesh case
-and its analytic twin with the same protocol and filling seed: FT (the
-peers' 172-triangle box against ``box``), RC (the peers' 576-triangle ring
-against the exact annulus, at 20 Hz as the peers' RC_f20) and PP (the peers'
+The damper comparison (:func:`mesh_vs_primitive`) runs each mesh case and
+its analytic twin with the same protocol and filling seeds: FT (the peers'
+172-triangle box against ``box``), RC (a 192-gon ring, :func:`fine_ring`,
+against the exact annulus, at 20 Hz as the peers' RC_f20, counted after six
+warm-up cycles as ``shared/reference-cases.md`` asks) and PP (the peers'
 244-triangle bottom sector against ``sector_clamp`` with the same cavity:
 radial walls of zero thickness, the bottom cavity filled with 305 spheres).
-The steady energy per cycle (mean over the counted cycles) must agree within
-:data:`TOLERANCE`.  A mesh polygon is not the exact curve (the RC ring's
-48-gon has 0.2 % less area; PP's 3-degree segments are within 4 um of the
-arcs), and one seed's mean carries the cycle-to-cycle spread, which the
-check reports beside the difference.
+The steady energy per cycle (mean over the counted cycles and the seeds) must
+agree within :data:`TOLERANCE`.  A mesh polygon is not the exact curve (the
+192-gon's sagitta is 13 um on the outer wall; PP's 3-degree segments are within
+4 um of the arcs).  RC runs eight seeds: single runs of its late energy per
+cycle scatter by up to 9 % with the packing (``benchmarks/mesh_rc_ensemble.py``,
+docs/performance.md), more than the 3 % to resolve, so one seed's difference
+would be the packing's, not the mesh's.
 """
 
 from __future__ import annotations
@@ -32,62 +35,129 @@ from .checks import Check, Problem
 
 TOLERANCE = 0.03
 
-# label: (mesh case, primitive case, overrides for both, overrides for the primitive only)
+# label: (mesh case, primitive case, overrides for both (None: the RC protocol below), overrides for the
+# mesh only, overrides for the primitive only, filling seeds)
 _PP_CAVITY = ["container.radial_wall_m=0", "filling.fill_rate=", "filling.full_count=", "filling.count=305",
               "filling.cavities=[2]", "filling.settle_min_s=0.05", "filling.settle_max_s=0.1"]
+RING_SECTIONS = 192
 MESH_PAIRS = {
     "FT (box mesh vs box)": ("floor_tile_mesh", "floor_tile",
-                             ["simulation.warmup_cycles=2", "simulation.counted_cycles=4"], []),
-    "RC at 20 Hz (ring mesh vs annulus)": ("ring_cable_mesh", "ring_cable", None, []),
+                             ["simulation.warmup_cycles=2", "simulation.counted_cycles=4"], [], [], (1,)),
+    f"RC at 20 Hz ({RING_SECTIONS}-gon ring vs annulus)": ("ring_cable_mesh", "ring_cable", None,
+                                                          ["container.translate_m=[0, 0, 0]"], [], tuple(range(1, 9))),
     "PP (sector mesh vs sector_clamp)": ("pipe_clamp_mesh", "pipe_clamp",
-                                         ["simulation.warmup_cycles=1", "simulation.counted_cycles=3"],
-                                         _PP_CAVITY),
+                                         ["simulation.warmup_cycles=1", "simulation.counted_cycles=3"], [],
+                                         _PP_CAVITY, (1,)),
 }
 
 
 def _rc_protocol() -> list[str]:
-    from .peers import PEER_CASES, PROTOCOL
+    """The peers' RC_f20 (20 Hz, their dt, 0.5 s settling), counted after 6 warm-up cycles (4 counted)."""
+    from .peers import PEER_CASES
 
-    return list(PEER_CASES["RC_f20"][1]) + list(PROTOCOL)
+    return list(PEER_CASES["RC_f20"][1]) + ["simulation.warmup_cycles=6", "simulation.counted_cycles=4"]
+
+
+def fine_ring(path, sections: int = RING_SECTIONS):
+    """Write the annulus of the ``ring_cable`` case as a ``sections``-gon triangle mesh (binary STL).
+
+    Built by :func:`trimesh.creation.annulus` (vertices on the circles,
+    ``8 * sections`` triangles), turned so that its axis is x and centred on the
+    origin as the ``annulus`` primitive is.
+
+    Parameters
+    ----------
+    path : path-like
+        The STL file to write.
+    sections : int
+        Segments around the circumference.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
+    from pathlib import Path
+
+    import trimesh
+
+    from ..case.load import load_case
+
+    c = load_case("ring_cable").container
+    turn = trimesh.transformations.rotation_matrix(math.pi / 2, [0.0, 1.0, 0.0])   # z axis -> x axis
+    ring = trimesh.creation.annulus(c.inner_diameter_m / 2, c.outer_diameter_m / 2, c.length_m,
+                                    sections=sections, transform=turn)
+    ring.export(str(path), file_type="stl")
+    return Path(path)
 
 
 def pair_job(job) -> dict:
-    """One case of a pair: its energy per cycle, per counted cycle and the loop time (module level)."""
+    """One case of a pair at one filling seed: its energy per cycle, per counted cycle and the loop time."""
     from ..case.load import load_case
     from ..engine import simulate
 
-    name, overrides = job
-    s = simulate(load_case(name, list(overrides) + ["output.snapshots_per_cycle=0", "filling.seed=1"])).summary
-    return {"case": name, "overrides": list(overrides), "energy_per_cycle_J": s["energy_per_cycle_J"],
+    name, overrides, seed = job
+    s = simulate(load_case(name, list(overrides) + ["output.snapshots_per_cycle=0", f"filling.seed={seed}"])).summary
+    return {"case": name, "overrides": list(overrides), "seed": seed, "energy_per_cycle_J": s["energy_per_cycle_J"],
             "dissipated_per_cycle_J": list(s["dissipated_per_cycle_J"]), "dt_s": s["dt_s"],
             "n_particles": s["n_particles"], "loop_s": s["loop_wall_s"]}
 
 
+def _pooled(runs: list[dict]) -> dict:
+    """One side of a pair over its seeds: the mean energy per cycle and the standard error it carries.
+
+    With one seed the SE is that of the mean of its counted cycles (taken as
+    independent); with several, that of the mean over the seeds.
+    """
+    e = np.asarray([r["energy_per_cycle_J"] for r in runs], float)
+    cyc = np.asarray(runs[0]["dissipated_per_cycle_J"], float)
+    if e.size > 1:
+        se = float(e.std(ddof=1) / math.sqrt(e.size))
+    else:
+        se = float(cyc.std(ddof=1) / math.sqrt(cyc.size)) if cyc.size > 1 else float("nan")
+    return {"case": runs[0]["case"], "overrides": runs[0]["overrides"], "seeds": [r["seed"] for r in runs],
+            "energy_per_cycle_J": float(e.mean()), "per_seed_J": e.tolist(), "se_J": se,
+            "counted_cycles": int(cyc.size), "dissipated_per_cycle_J": [r["dissipated_per_cycle_J"] for r in runs],
+            "dt_s": runs[0]["dt_s"], "n_particles": runs[0]["n_particles"],
+            "loop_s": float(sum(r["loop_s"] for r in runs))}
+
+
 def mesh_vs_primitive(progress=None, workers: int = 1) -> Problem:
     """Steady energy per cycle of FT, RC and PP as a mesh and as the analytic primitive (full mode)."""
+    import tempfile
+    from pathlib import Path
+
     from .dampers import run_jobs
 
     t0 = time.perf_counter()
     p = Problem("mesh_vs_primitive", "Mesh walls: the same damper as a triangle mesh and as its primitive",
                 xlabel="case", ylabel="energy per cycle, mesh / primitive",
-                note=(f"Same protocol and filling seed (1); the mesh's steady energy per cycle within "
-                      f"{100 * TOLERANCE:g} % of the primitive's.  SE: the standard error of the primitive's "
-                      "mean from its counted cycles (cycles taken as independent)."))
-    jobs = []
-    for _label, (mesh, prim, both, prim_only) in MESH_PAIRS.items():
-        both = _rc_protocol() if both is None else both
-        jobs += [(mesh, tuple(both)), (prim, tuple(both + prim_only))]
-    results = iter(run_jobs(jobs, workers, progress, fn=pair_job, label=lambda j: j[0]))
+                note=(f"Same protocol and filling seeds; the mesh's steady energy per cycle (mean over the "
+                      f"seeds) within {100 * TOLERANCE:g} % of the primitive's.  SE: the standard error of the "
+                      "primitive's mean, over its seeds (RC) or its counted cycles (one seed)."))
+    with tempfile.TemporaryDirectory(prefix="granudamp-ring-") as tmp:
+        ring = fine_ring(Path(tmp) / f"ring_{RING_SECTIONS}.stl")
+        jobs, sides = [], []
+        for label, (mesh, prim, both, mesh_only, prim_only, seeds) in MESH_PAIRS.items():
+            if both is None:
+                both = _rc_protocol()
+                mesh_only = [f"container.path={ring}", *mesh_only]
+            for side, name, extra in (("mesh", mesh, both + mesh_only), ("primitive", prim, both + prim_only)):
+                sides.append((label, side, len(seeds)))
+                jobs += [(name, tuple(extra), seed) for seed in seeds]
+        results = iter(run_jobs(jobs, workers, progress, fn=pair_job, label=lambda j: f"{j[0]} seed {j[2]}"))
+        pooled: dict = {}
+        for label, side, n in sides:
+            pooled.setdefault(label, {})[side] = _pooled([next(results) for _ in range(n)])
     ratios = []
-    for label in MESH_PAIRS:
-        m, a = next(results), next(results)
-        cyc = np.asarray(a["dissipated_per_cycle_J"], float)
-        se = float(cyc.std(ddof=1) / math.sqrt(cyc.size)) if cyc.size > 1 else float("nan")
+    for label, r in pooled.items():
+        m, a = r["mesh"], r["primitive"]
+        seeds = len(a["seeds"])
         p.checks.append(Check(p.name, f"{label}: energy per cycle (J)", a["energy_per_cycle_J"],
                               m["energy_per_cycle_J"], TOLERANCE,
-                              note=f"{cyc.size} cycles; SE of the primitive's mean "
-                                   f"{100 * se / abs(a['energy_per_cycle_J']):.2g} %"))
-        p.data[label] = {"mesh": m, "primitive": a, "primitive_se_J": se}
+                              note=f"{seeds} seed(s) x {a['counted_cycles']} cycles; SE of the primitive's mean "
+                                   f"{100 * a['se_J'] / abs(a['energy_per_cycle_J']):.2g} %"))
+        p.data[label] = {"mesh": m, "primitive": a, "primitive_se_J": a["se_J"]}
         ratios.append(m["energy_per_cycle_J"] / a["energy_per_cycle_J"])
     p.curves.append(("mesh / primitive", np.arange(len(ratios)), np.asarray(ratios), "o"))
     p.xlabel = "; ".join(f"{i}: {lab}" for i, lab in enumerate(MESH_PAIRS))

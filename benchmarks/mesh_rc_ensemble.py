@@ -1,0 +1,143 @@
+"""RC at 20 Hz on the peers' mesh, late energy per cycle: granudamp and LIGGGHTS from the same starts.
+
+The peers start RC from a lattice (``geom/RC_particles.txt``): 11 rings of
+7 to 10 spheres, each ring in a plane x = const, 41.77 mm apart (1.77 mm
+gaps).  Forces between spheres of one plane, and from walls whose normals
+have no x part, lie in that plane, so the planes are an invariant set: from
+that exact start granudamp keeps every sphere in its plane through the whole
+run (11 distinct x values in every snapshot) and stays near 2390 J per
+cycle, a bed of 11 two-dimensional layers.  LIGGGHTS loses the planes to
+round-off (its final positions are spread in x) and climbs after the warm-up
+to about 3360 J as the bed becomes three-dimensional; YADE's energy climbs
+the same way (3022 J).  Each sphere moved by 0.1 mm in a random
+direction is enough to send granudamp to the same late level.  So one run
+from the lattice compares the codes' round-off, not their physics.
+
+This script runs the harness's ``--cycles 10`` protocol (0.5 s settling, one
+warm-up and nine counted cycles at the peers' dt; the late energy per cycle is
+the mean container work of the last four) from the lattice and from ``K``
+copies of it, each sphere moved by ``--jitter`` m in a random direction (seed
+100 + k), in LIGGGHTS (a copy of the peers' folder with that start in
+``geom/``), in granudamp on the same mesh (``ring_cable_mesh``) and on the
+exact annulus (``ring_cable``), and compares the means over the moved starts;
+and once more in granudamp from moved copy 1 with one coordinate changed in
+its last bit, to show how far one run's late level is from another's.
+Writes ``docs/data/mesh_rc_ensemble.json``; ``python3 docs/make_docs.py``
+turns it into the table of docs/validation.md.
+
+    NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/mesh_rc_ensemble.py [--starts 8] [--jitter 1e-4]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from granudamp.case.load import load_case
+from granudamp.engine import simulate
+from granudamp.io.atomic import write_text_atomic
+from granudamp.verify.peers import PEER_CASES
+
+HERE = Path(__file__).resolve().parents[1]
+LATE = ["simulation.warmup_cycles=1", "simulation.counted_cycles=9", "output.snapshots_per_cycle=0"]
+
+
+def moved_start(lattice: np.ndarray, k: int, jitter_m: float) -> np.ndarray:
+    """The lattice (k = 0) or every sphere moved by ``jitter_m`` in a random direction (seed 100 + k)."""
+    p = lattice.copy()
+    if k:
+        d = np.random.default_rng(100 + k).normal(size=(len(p), 3))
+        p[:, :3] += jitter_m * d / np.linalg.norm(d, axis=1)[:, None]
+    gap = np.linalg.norm(p[:, None, :3] - p[None, :, :3], axis=2) + np.eye(len(p)) - (p[:, None, 3] + p[None, :, 3])
+    if gap.min() <= 0.0:
+        raise SystemExit(f"start {k}: jitter {jitter_m} m makes spheres overlap; take a smaller one")
+    return p
+
+
+def liggghts(peers: Path, start: np.ndarray, work: Path) -> dict:
+    """The harness's RC_f20 --cycles 10 in a copy of the peers' folder whose lattice is ``start``."""
+    shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
+    np.savetxt(work / "geom" / "RC_particles.txt", start, fmt="%.12e")
+    (work / "geom" / "RC_particles.lig").write_text(f"# {len(start)} spheres (benchmarks/mesh_rc_ensemble.py)\n" + "".join(
+        f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in start[:, :3]))
+    subprocess.run([str(work / "run_peer.sh"), "RC_f20", "liggghts", "--cycles", "10"], check=True,
+                   env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
+    s = json.loads((work / "results" / "RC_f20_liggghts_c10" / "summary.json").read_text())
+    return {"last4_work_J": s["E_last4"], "work_per_cycle_J": s["W_per_cycle"]}
+
+
+def granudamp(name: str, start_file: Path) -> dict:
+    case = load_case(name, list(PEER_CASES["RC_f20"][1]) + ["filling.layout=file",
+                                                            f"filling.positions_path={start_file}"] + LATE)
+    w = simulate(case).summary["work_per_cycle_J"]
+    return {"last4_work_J": sum(w[-4:]) / 4, "work_per_cycle_J": w}
+
+
+def stats(v: list[float]) -> dict:
+    a = np.asarray(v, float)
+    return {"mean_J": float(a.mean()), "se_J": float(a.std(ddof=1) / math.sqrt(a.size)), "min_J": float(a.min()),
+            "max_J": float(a.max())}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--peers", default="/work/shared/peers" if Path("/work/shared/peers").is_dir()
+                    else str(HERE.parent / "shared" / "peers"))
+    ap.add_argument("--starts", type=int, default=8, help="moved starts besides the lattice")
+    ap.add_argument("--jitter", type=float, default=1e-4, help="how far each sphere is moved, m")
+    ap.add_argument("--out", default=str(HERE / "docs" / "data" / "mesh_rc_ensemble.json"))
+    a = ap.parse_args()
+    peers = Path(a.peers)
+    lattice = np.loadtxt(peers / "geom" / "RC_particles.txt")
+    shift = load_case("ring_cable_mesh").container.translate_m       # the case moves the peers' mesh by this
+    codes = {"liggghts": None, "granudamp_mesh": "ring_cable_mesh", "granudamp_annulus": "ring_cable"}
+    runs = []
+    with tempfile.TemporaryDirectory(prefix="granudamp-rc-ensemble-") as tmp:
+        for k in range(a.starts + 1):
+            start = moved_start(lattice, k, a.jitter)
+            ours = start.copy()
+            ours[:, :3] += shift
+            f = Path(tmp) / f"start_{k}.txt"
+            np.savetxt(f, ours, fmt="%.17e")
+            row = {"start": k, "moved_m": 0.0 if k == 0 else a.jitter}
+            for code, name in codes.items():
+                row[code] = liggghts(peers, start, Path(tmp) / f"peers_{k}") if name is None else granudamp(name, f)
+            runs.append(row)
+            print(k, {c: round(row[c]["last4_work_J"]) for c in codes}, flush=True)
+        # the chaos in one number: moved copy 1 again, one coordinate changed in its last bit
+        ours = moved_start(lattice, 1, a.jitter)
+        ours[:, :3] += shift
+        bumped = np.nextafter(ours[0, 0], np.inf)
+        last_bit = {"start": 1, "sphere": 0, "x_change_m": float(bumped - ours[0, 0])}
+        ours[0, 0] = bumped
+        f = Path(tmp) / "start_1_last_bit.txt"
+        np.savetxt(f, ours, fmt="%.17e")
+        last_bit["granudamp_mesh"] = granudamp("ring_cable_mesh", f)
+        print("last bit", round(last_bit["granudamp_mesh"]["last4_work_J"]), flush=True)
+    moved = [r for r in runs if r["start"]]
+    summary = {c: stats([r[c]["last4_work_J"] for r in moved]) for c in codes}
+    lig = summary["liggghts"]
+    for c in ("granudamp_mesh", "granudamp_annulus"):
+        s = summary[c]
+        s["vs_liggghts"] = s["mean_J"] / lig["mean_J"] - 1.0
+        s["vs_liggghts_se"] = math.hypot(s["se_J"] / lig["mean_J"], s["mean_J"] * lig["se_J"] / lig["mean_J"] ** 2)
+    out = {"command": "NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/mesh_rc_ensemble.py"
+                      + (f" --starts {a.starts}" if a.starts != 8 else "")
+                      + (f" --jitter {a.jitter:g}" if a.jitter != 1e-4 else ""),
+           "jitter_m": a.jitter, "protocol": "RC_f20 --cycles 10: 0.5 s settling, 1 warm-up + 9 counted cycles, "
+                                             "late = mean work of the last 4", "runs": runs,
+           "moved_starts": summary, "last_bit": last_bit}
+    write_text_atomic(Path(a.out), json.dumps(out, indent=1) + "\n")
+    print(json.dumps(summary, indent=1))
+
+
+if __name__ == "__main__":
+    main()
