@@ -66,7 +66,8 @@ def main() -> None:
     long = json.loads((HERE / "docs" / "data" / "ft_long_peer.json").read_text())
     n = len(long["liggghts_work_J"])
     name, ov = MESH_CASES["FT_A0.1"]
-    over = ov + SETTLE + ["simulation.warmup_cycles=0", f"simulation.counted_cycles={n}", "output.snapshots_per_cycle=0"]
+    over = ov + SETTLE + ["simulation.warmup_cycles=0", f"simulation.counted_cycles={n}",
+                          "output.snapshots_per_cycle=0"]
     late = {"mesh_case": name, "overrides": over, "cycles": [7, n],
             "mesh_work_per_cycle_J": simulate(load_case(name, over)).summary["work_per_cycle_J"],
             "box_work_per_cycle_J": simulate(load_case("floor_tile", over)).summary["work_per_cycle_J"],

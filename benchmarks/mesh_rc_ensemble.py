@@ -66,8 +66,9 @@ def liggghts(peers: Path, start: np.ndarray, work: Path) -> dict:
     """The harness's RC_f20 --cycles 10 in a copy of the peers' folder whose lattice is ``start``."""
     shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
     np.savetxt(work / "geom" / "RC_particles.txt", start, fmt="%.12e")
-    (work / "geom" / "RC_particles.lig").write_text(f"# {len(start)} spheres (benchmarks/mesh_rc_ensemble.py)\n" + "".join(
-        f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in start[:, :3]))
+    lines = [f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in start[:, :3]]
+    (work / "geom" / "RC_particles.lig").write_text(f"# {len(start)} spheres (benchmarks/mesh_rc_ensemble.py)\n"
+                                                    + "".join(lines))
     subprocess.run([str(work / "run_peer.sh"), "RC_f20", "liggghts", "--cycles", "10"], check=True,
                    env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
     s = json.loads((work / "results" / "RC_f20_liggghts_c10" / "summary.json").read_text())

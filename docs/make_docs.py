@@ -180,7 +180,7 @@ def table_mesh_ft_late() -> str:
 
 
 def table_mesh_rc_ensemble() -> str:
-    """RC's late energy per cycle from the peers' lattice and from moved copies, from docs/data/mesh_rc_ensemble.json."""
+    """RC's late energy per cycle from the peers' lattice and moved copies, from docs/data/mesh_rc_ensemble.json."""
     d = json.loads((DATA / "mesh_rc_ensemble.json").read_text())
     codes = ("liggghts", "granudamp_mesh", "granudamp_annulus")
     rows = ["| start | each sphere moved by (mm) | LIGGGHTS 3.8, mesh (J) | granudamp, same mesh (J) "
@@ -194,8 +194,8 @@ def table_mesh_rc_ensemble() -> str:
     rows.append(f"| **mean of the {n} moved copies** ± SE | | "
                 + " | ".join(f"**{m[c]['mean_J']:.0f}** ± {m[c]['se_J']:.0f}" for c in codes) + " |")
     lb = d["last_bit"]
-    rows.append(f"| moved copy {lb['start']}, sphere {lb['sphere']}'s x changed by {lb['x_change_m']:.2g} m (its last bit) "
-                f"| | | {lb['granudamp_mesh']['last4_work_J']:.0f} | |")
+    rows.append(f"| moved copy {lb['start']}, sphere {lb['sphere']}'s x changed by {lb['x_change_m']:.2g} m "
+                f"(its last bit) | | | {lb['granudamp_mesh']['last4_work_J']:.0f} | |")
     rows.append("| vs LIGGGHTS ± SE | | | " + " | ".join(
         f"{100 * m[c]['vs_liggghts']:+.1f} % ± {100 * m[c]['vs_liggghts_se']:.1f} %" for c in codes[1:]) + " |")
     return "\n".join(rows)

@@ -14,8 +14,8 @@ GOLDEN = Path(__file__).parent / "golden" / "validate_quick.json"
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("validation") / "v"
     # two worker processes (CI has two cores): the damper cases, FT at 1 Hz the longest, run side by side
-    res = subprocess.run([sys.executable, "-m", "granudamp", "validate", "--quick", "--workers", "2", "--out", str(out)],
-                         capture_output=True, text=True, timeout=900)
+    res = subprocess.run([sys.executable, "-m", "granudamp", "validate", "--quick", "--workers", "2",
+                          "--out", str(out)], capture_output=True, text=True, timeout=900)
     return res, out
 
 
