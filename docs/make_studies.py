@@ -6,9 +6,11 @@
 claim of :data:`CLAIMS` against them (agree, differ, or untested where the
 rows are missing or incomplete), and rewrites the text between the
 ``<!-- studies:scoreboard -->`` and ``<!-- studies:claims -->`` /
-``<!-- studies:tables -->`` markers: the scoreboard, one line per claim (what
-the seed shows, what granudamp gives, the verdict and the reason where
-known) and one table per study of its stored points.  The figures go to
+``<!-- studies:tables -->`` / ``<!-- studies:progress -->`` markers: the
+scoreboard, one line per claim (what the seed shows, what granudamp gives,
+the verdict and the reason where known), one table per study of its stored
+points, and what is left of every embedded study with the planner's CPU
+hours for it (:func:`granudamp.studies.design.points_left`).  The figures go to
 ``docs/figures/studies/<study>/`` (``granudamp.studies.plots.plot_study``).
 ``--check`` writes nothing and fails if the page is out of date;
 ``--data DIR --page FILE`` point it elsewhere (the tests).
@@ -253,12 +255,31 @@ def tables_section(data: Path, figures: Path | None, page_dir: Path = ROOT, draw
     return "\n".join(out).rstrip()
 
 
+def progress_section(data: Path) -> str:
+    """Every embedded study: points in its full grid, stored, left, and the planner's CPU hours for the rest."""
+    from granudamp.studies.design import embedded_studies, load_study, points_left
+
+    out = ["| study | seed | points (full grid) | stored | left | CPU hours left (planner) |",
+           "|---|---|---|---|---|---|"]
+    total_left, total_cpu = 0, 0.0
+    for name in sorted(embedded_studies()):
+        study = load_study(name)
+        n = len(study.points())
+        todo, cpu = points_left(study, data / name)
+        total_left += len(todo)
+        total_cpu += cpu
+        out.append(f"| `{name}` | {study.spec.reference} | {n} | {n - len(todo)} | {len(todo)} "
+                   f"| {cpu / 3600:.2g} |" if todo else f"| `{name}` | {study.spec.reference} | {n} | {n} | 0 | – |")
+    out.append(f"| **all** | | | | **{total_left}** | **{total_cpu / 3600:.3g}** |")
+    return "\n".join(out)
+
+
 MARK = re.compile(r"(<!-- studies:(?P<name>[a-z]+) -->\n)(?P<body>.*?)(<!-- /studies:(?P=name) -->)", re.S)
 
 
 def render(text: str, data: Path, figures: Path | None, page_dir: Path = ROOT, draw: bool = True) -> str:
     board, claims = claims_section(data)
-    parts = {"scoreboard": board, "claims": claims, "tables": None}
+    parts = {"scoreboard": board, "claims": claims, "tables": None, "progress": progress_section(data)}
 
     def sub(m):
         name = m.group("name")

@@ -207,6 +207,32 @@ def test_rerun_skips_finished_rows(local_table, tmp_path):
     assert {f.name: f.stat().st_mtime_ns for f in (out / "rows").iterdir()} == mtimes
 
 
+def test_rows_stored_under_another_key_rule_count_as_their_points(local_table, tmp_path):
+    """A row whose stored key came from an older rule (a later key entering it unset) is still its point's."""
+    import json
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from granudamp.studies.design import case_key, points_left
+
+    s, _ = local_table
+    out = tmp_path / "older"
+    studies.run_study(s, out, workers=0)
+    for i, f in enumerate(sorted((out / "rows").iterdir())):    # as stored while positions_path entered keys
+        t = pq.read_table(f).to_pylist()[0]
+        case = json.loads(t["case_json"])
+        case["filling"]["positions_path"] = None
+        assert case_key(case) == t["key"]                        # unset later keys leave the key as it was
+        t.update(key=f"{i:016x}", case_json=json.dumps(case, sort_keys=True))
+        pq.write_table(pa.Table.from_pylist([t]), out / "rows" / f"{i:016x}.parquet")
+        f.unlink()
+    ran, started = [], []
+    studies.run_study(s, out, workers=0, on_row=lambda *a: ran.append(a), on_start=lambda *a: started.append(a))
+    assert ran == [] and started == [(0, len(s.points()))]
+    assert points_left(s, out) == ([], 0.0)
+
+
 def test_a_run_that_raises_is_recorded_and_the_rest_complete(tmp_path):
     # 400 spheres of R 20 mm do not fit the ring: those runs raise inside the worker
     axes = """

@@ -76,17 +76,9 @@ def run(args) -> int:
 
 def dry_run(study, out: Path) -> int:
     """Print the points still to run and the planner's CPU-time estimate of them (one core each)."""
-    from ..case.load import validate_case
-    from ..case.plan import plan
-    from ..studies.table import read_rows
+    from ..studies.design import points_left
 
-    rows = read_rows(out) if Path(out).is_dir() else None
-    done = set(rows["key"]) if rows is not None and len(rows) else set()
-    todo = [p for p in study.points() if p["key"] not in done]
-    cpu = 0.0
-    for p in todo:
-        data = {k: v for k, v in p["case"].items() if k != "base_dir"}
-        cpu += plan(validate_case(data, p["case"].get("base_dir", "."))).wall_s
+    todo, cpu = points_left(study, out)
     print(f"{study.name}: {len(todo)} of {len(study.points())} point(s) to run, about {cpu / 3600:.3g} CPU hours "
           f"(planner estimate, counting to max_cycles)")
     return 0

@@ -13,12 +13,13 @@ process (milliseconds per point).
 from __future__ import annotations
 
 import concurrent.futures as cf
+import json
 import math
 import multiprocessing
 import os
 from pathlib import Path
 
-from ..studies import read_rows, run_point, scheduler_client, write_row
+from ..studies import case_key, read_rows, run_point, scheduler_client, write_row
 from .objectives import spm_row
 
 
@@ -58,7 +59,12 @@ class PointRunner:
             self._own_client = True
         self._pool = None
         df = read_rows(self.out)
-        self.rows: dict[str, dict] = {r["key"]: _clean(r) for r in df.to_dict("records")} if len(df) else {}
+        self.rows: dict[str, dict] = {}
+        for r in df.to_dict("records") if len(df) else []:
+            row = _clean(r)
+            self.rows[r["key"]] = row
+            if isinstance(r.get("case_json"), str) and r["case_json"]:   # also under the key its case has now
+                self.rows.setdefault(case_key(json.loads(r["case_json"])), row)
         self.ran = 0
 
     def __enter__(self):

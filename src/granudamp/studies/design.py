@@ -41,8 +41,9 @@ from .schema import StudySpec, _axis_error
 
 DERIVED_AXES = ("radius_at_constant_mass", "fill_ratio_by_count")
 AMOUNT_KEYS = ("count", "fill_ratio", "mass_ratio", "fill_rate")
-#: Simulation keys added after studies were first stored; unset (None) they do not enter a point's key.
-LATER_KEYS = ("min_cycles", "max_cycles", "steady_rel_tol")
+#: Keys added after studies were first stored, per case section; unset (None) they do not enter a
+#: point's key, so that the rows stored before them keep their keys.
+LATER_KEYS = {"simulation": ("min_cycles", "max_cycles", "steady_rel_tol"), "filling": ("positions_path",)}
 
 
 class StudyError(CaseError):
@@ -116,6 +117,32 @@ class Study:
         body = "".join(f"<tr><td style='text-align:left'>{escape(a)}</td><td style='text-align:left'>{escape(b)}"
                        f"</td></tr>" for a, b in rows)
         return f"<table><tbody>{body}</tbody></table>"
+
+
+def points_left(study: Study, out: str | Path) -> tuple[list[dict], float]:
+    """The points of ``study`` with no stored row under ``out``, and the planner's estimate of their cost.
+
+    Returns
+    -------
+    todo : list of dict
+        The points (as :meth:`Study.points`) still to run; a stored row of any
+        status counts as done.
+    cpu_s : float
+        Their planner wall time on one core, s (:func:`granudamp.case.plan.plan`
+        at its fixed particle-steps rate, counting to ``max_cycles``; a poured
+        filling's pour is left out), the same on every machine.
+    """
+    from ..case.plan import plan
+    from .table import read_rows
+
+    rows = read_rows(out) if Path(out).is_dir() else None
+    done = stored_keys(rows)
+    todo = [p for p in study.points() if p["key"] not in done]
+    cpu = 0.0
+    for p in todo:
+        data = {k: v for k, v in p["case"].items() if k != "base_dir"}
+        cpu += plan(validate_case(data, p["case"].get("base_dir", "."))).wall_s
+    return todo, cpu
 
 
 def embedded_studies() -> dict[str, Path]:
@@ -335,9 +362,24 @@ def _resolve(base_data: dict, base_dir, fixed: dict, params: dict, also: dict) -
 def case_key(case: dict) -> str:
     """Stable hash of a resolved case (base_dir, cosmetic keys and simulation.threads left out), 16 hex digits."""
     d = {k: v for k, v in case.items() if k not in ("base_dir", "description")}
-    sim = d.get("simulation")
-    if isinstance(sim, dict):   # keys added later, left out while unset, so that older keys stay the same;
-        # threads never changes the results (bitwise the same for any count)
-        d["simulation"] = {k: v for k, v in sim.items() if k != "threads" and not (k in LATER_KEYS and v is None)}
+    for section, later in LATER_KEYS.items():
+        part = d.get(section)
+        if isinstance(part, dict):   # keys added later, left out while unset, so that older keys stay the same;
+            # threads never changes the results (bitwise the same for any count)
+            d[section] = {k: v for k, v in part.items()
+                          if not (k == "threads" and section == "simulation") and not (k in later and v is None)}
     text = json.dumps(d, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def stored_keys(rows) -> set[str]:
+    """The point keys a table of stored rows holds: each row's ``key``, and the key its ``case_json`` has now.
+
+    A row stored while a later key entered the keys unset (``filling.positions_path``
+    between its introduction and :data:`LATER_KEYS` taking it in) still
+    counts as its point's row, so a resumed study does not run it again.
+    """
+    keys = set(rows["key"]) if rows is not None and len(rows) else set()
+    if keys and "case_json" in rows:
+        keys |= {case_key(json.loads(c)) for c in rows["case_json"] if isinstance(c, str) and c}
+    return keys

@@ -23,7 +23,7 @@ from .. import __version__
 from ..case.load import validate_case
 from ..io.atomic import write_text_atomic
 from ..io.safety import clean_stale
-from .design import Study, StudyError
+from .design import Study, StudyError, stored_keys
 from .table import ROWS_DIR, consolidate, read_rows, write_row
 
 
@@ -167,7 +167,7 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
     finished = set()
     if len(existing):
         ok = existing if retry_failed is False else existing[existing["status"] == "ok"]
-        finished = set(ok["key"])
+        finished = stored_keys(ok)
     points = study.points()
     todo, seen = [], set()
     for p in points:
