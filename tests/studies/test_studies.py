@@ -383,3 +383,17 @@ def test_seed_002_fill_rates_are_of_the_poured_capacity_and_plan_at_100_percent(
         assert f["layout"] == "poured" and f.get("full_count") is None
     full = [p for p in pts if p["params"]["filling.fill_rate"] == 1.0]
     assert full and plan(validate_case(full[0]["case"])).n_particles > 0
+
+
+def test_every_stored_seed_study_row_is_still_a_point_of_its_study():
+    """The rows in docs/data/studies resume: a case key added later must not change the stored points' keys."""
+    from granudamp.studies.design import embedded_studies, stored_keys
+    from granudamp.studies.table import read_rows
+
+    data = Path(__file__).resolve().parents[2] / "docs" / "data" / "studies"
+    for folder in sorted(p for p in data.iterdir() if p.is_dir()):
+        rows = read_rows(folder)
+        if not len(rows) or folder.name not in embedded_studies():
+            continue
+        keys = {p["key"] for p in studies.load_study(folder.name).points()}
+        assert len(stored_keys(rows) & keys) == len(rows), folder.name
