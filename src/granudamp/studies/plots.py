@@ -49,9 +49,18 @@ NOTES = {
 }
 
 
+#: Axis labels shorter than the titles' (the source and the remark stay in the title and the footnote).
+AXIS_LABELS = {"efficiency": "efficiency η = E / (½ M (Aω)²)"}
+
+
 def label(key: str) -> str:
-    """Axis label of a parameter or metric column."""
+    """Title label of a parameter or metric column."""
     return LABELS.get(key, key)
+
+
+def axis_label(key: str) -> str:
+    """Axis label of a parameter or metric column: short enough for the axis."""
+    return AXIS_LABELS.get(key, label(key))
 
 
 def _note(fig, metric: str) -> None:
@@ -112,10 +121,10 @@ def plot_lines(df, x: str, metric: str, group: str | None = None, path: Path | N
     if metric == "efficiency" and len(d) and d[metric].max() > 0.5:
         # η = 1 is no bound: a bed hitting the walls twice per cycle dissipates more (docs/physics.md)
         ax.axhline(1.0, color="0.4", ls=":", lw=1.0)
-        ax.annotate("η = 1 (not a bound)", (0.01, 1.0), xycoords=("axes fraction", "data"), fontsize=7,
-                    color="0.3", va="bottom")
+        ax.annotate("η = 1 (not a bound)", (0.99, 1.0), xycoords=("axes fraction", "data"), fontsize=7,
+                    color="0.3", va="bottom", ha="right")
     ax.set_xlabel(label(x))
-    ax.set_ylabel(label(metric))
+    ax.set_ylabel(axis_label(metric))
     if d[x].dtype.kind == "f" and d[x].min() > 0 and d[x].max() / d[x].min() >= 20:
         ax.set_xscale("log")
     ax.grid(alpha=0.3)
@@ -147,7 +156,7 @@ def plot_heatmap(df, x: str, y: str, metric: str, path: Path | None = None, titl
     ax.set_yticks(range(z.shape[0]), [_fmt(v) for v in table.index])
     ax.set_xlabel(label(x))
     ax.set_ylabel(label(y))
-    fig.colorbar(im, ax=ax, label=label(metric))
+    fig.colorbar(im, ax=ax, label=axis_label(metric))
     finite = np.isfinite(z)
     if finite.any():
         lo, hi = np.nanmin(z), np.nanmax(z)
