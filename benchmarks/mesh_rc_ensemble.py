@@ -20,8 +20,10 @@ copies of it, each sphere moved by ``--jitter`` m in a random direction (seed
 100 + k), in LIGGGHTS (a copy of the peers' folder with that start in
 ``geom/``), in granudamp on the same mesh (``ring_cable_mesh``) and on the
 exact annulus (``ring_cable``), and compares the means over the moved starts;
-and once more in granudamp from moved copy 1 with one coordinate changed in
-its last bit, to show how far one run's late level is from another's.
+once more in granudamp from moved copy 1 with one coordinate changed in its
+last bit, to show how far one run's late level is from another's; and the
+lattice in both codes on the peers' finer mesh (96 x 8, 3456 triangles), on
+which the peers' README saw no climb within its four cycles.
 Writes ``docs/data/mesh_rc_ensemble.json``; ``python3 docs/make_docs.py``
 turns it into the table of docs/validation.md.
 
@@ -47,7 +49,8 @@ from granudamp.io.atomic import write_text_atomic
 from granudamp.verify.peers import PEER_CASES
 
 HERE = Path(__file__).resolve().parents[1]
-LATE = ["simulation.warmup_cycles=1", "simulation.counted_cycles=9", "output.snapshots_per_cycle=0"]
+# one snapshot per cycle: the distinct x values of the spheres (11 while the lattice's layers hold)
+LATE = ["simulation.warmup_cycles=1", "simulation.counted_cycles=9", "output.snapshots_per_cycle=1"]
 
 
 def moved_start(lattice: np.ndarray, k: int, jitter_m: float) -> np.ndarray:
@@ -75,11 +78,47 @@ def liggghts(peers: Path, start: np.ndarray, work: Path) -> dict:
     return {"last4_work_J": s["E_last4"], "work_per_cycle_J": s["W_per_cycle"]}
 
 
-def granudamp(name: str, start_file: Path) -> dict:
+def granudamp(name: str, start_file: Path, extra=()) -> dict:
     case = load_case(name, list(PEER_CASES["RC_f20"][1]) + ["filling.layout=file",
-                                                            f"filling.positions_path={start_file}"] + LATE)
-    w = simulate(case).summary["work_per_cycle_J"]
-    return {"last4_work_J": sum(w[-4:]) / 4, "work_per_cycle_J": w}
+                                                            f"filling.positions_path={start_file}", *extra] + LATE)
+    r = simulate(case)
+    w = r.summary["work_per_cycle_J"]
+    layers = [int(np.unique(s.positions_m[:, 0]).size) for s in r.snapshots]
+    return {"last4_work_J": sum(w[-4:]) / 4, "work_per_cycle_J": w, "distinct_x_per_snapshot": layers}
+
+
+def fine_mesh(peers: Path, work: Path, sections: int = 96, strips: int = 8) -> tuple[Path, Path, int]:
+    """A copy of the peers' folder whose RC mesh is their finer one (``sections`` x ``strips``).
+
+    The mesh is made by the harness's own ``gen_geometry.annulus_sector_tris``
+    (the peers' README: 96 segments x 8 axial strips, 3456 triangles, the mesh
+    of their ``results/finemesh`` runs); granudamp reads the same file with
+    its winding made consistent (``trimesh.repair.fix_normals``), as
+    ``ring_cable_mesh`` does for the coarse one.  Returns the copy, the
+    path of granudamp's copy of the mesh and its number of triangles.
+    """
+    import importlib.util
+    import sys
+
+    import trimesh
+
+    shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
+    sys.path.insert(0, str(work))
+    try:
+        spec = importlib.util.spec_from_file_location("peers_gen_geometry", work / "gen_geometry.py")
+        gen = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(gen)
+        fam = gen.FAMILIES["RC"]
+        tris = gen.annulus_sector_tris(fam["ri"], fam["ro"], fam["L"], 0.0, 2 * math.pi, nth=sections, nax=strips,
+                                       nr=1, closed_sector=False)
+        gen.write_stl(str(work / "geom" / "RC_container.stl"), tris, "RC")
+    finally:
+        sys.path.remove(str(work))
+    mesh = trimesh.load(str(work / "geom" / "RC_container.stl"), process=True)
+    trimesh.repair.fix_normals(mesh)
+    ours = work / "RC_container_outward.stl"
+    mesh.export(str(ours))
+    return work, ours, len(tris)
 
 
 def stats(v: list[float]) -> dict:
@@ -123,6 +162,15 @@ def main() -> None:
         np.savetxt(f, ours, fmt="%.17e")
         last_bit["granudamp_mesh"] = granudamp("ring_cable_mesh", f)
         print("last bit", round(last_bit["granudamp_mesh"]["last4_work_J"]), flush=True)
+        # the lattice on the peers' finer mesh, in both codes
+        work, ours, n_tris = fine_mesh(peers, Path(tmp) / "peers_fine")
+        start = moved_start(lattice, 0, a.jitter)
+        f = Path(tmp) / "start_0.txt"
+        fine = {"mesh": "96 segments x 8 axial strips (the peers' finer mesh)",
+                "triangles": n_tris,
+                "liggghts": liggghts(work, start, Path(tmp) / "peers_fine_run"),
+                "granudamp_mesh": granudamp("ring_cable_mesh", f, [f"container.path={ours}"])}
+        print("fine mesh", {c: round(fine[c]["last4_work_J"]) for c in ("liggghts", "granudamp_mesh")}, flush=True)
     moved = [r for r in runs if r["start"]]
     summary = {c: stats([r[c]["last4_work_J"] for r in moved]) for c in codes}
     lig = summary["liggghts"]
@@ -135,7 +183,7 @@ def main() -> None:
                       + (f" --jitter {a.jitter:g}" if a.jitter != 1e-4 else ""),
            "jitter_m": a.jitter, "protocol": "RC_f20 --cycles 10: 0.5 s settling, 1 warm-up + 9 counted cycles, "
                                              "late = mean work of the last 4", "runs": runs,
-           "moved_starts": summary, "last_bit": last_bit}
+           "moved_starts": summary, "last_bit": last_bit, "fine_mesh_lattice": fine}
     write_text_atomic(Path(a.out), json.dumps(out, indent=1) + "\n")
     print(json.dumps(summary, indent=1))
 

@@ -183,21 +183,31 @@ def table_mesh_rc_ensemble() -> str:
     """RC's late energy per cycle from the peers' lattice and moved copies, from docs/data/mesh_rc_ensemble.json."""
     d = json.loads((DATA / "mesh_rc_ensemble.json").read_text())
     codes = ("liggghts", "granudamp_mesh", "granudamp_annulus")
+
+    def planes(r) -> str:     # distinct sphere x values in granudamp's snapshots (mesh run): 11 = the layers hold
+        v = r["granudamp_mesh"].get("distinct_x_per_snapshot") or []
+        return "–" if not v else (f"{min(v)}" if min(v) == max(v) else f"{min(v)}–{max(v)}")
+
     rows = ["| start | each sphere moved by (mm) | LIGGGHTS 3.8, mesh (J) | granudamp, same mesh (J) "
-            "| granudamp, exact annulus (J) |", "|---|---|---|---|---|"]
+            "| granudamp, exact annulus (J) | distinct x in granudamp's snapshots (mesh) |",
+            "|---|---|---|---|---|---|"]
     for r in d["runs"]:
         name = "the peers' lattice" if r["start"] == 0 else f"moved copy {r['start']}"
         rows.append(f"| {name} | {1e3 * r['moved_m']:g} | " + " | ".join(f"{r[c]['last4_work_J']:.0f}" for c in codes)
-                    + " |")
+                    + f" | {planes(r)} |")
+    fine = d["fine_mesh_lattice"]
+    rows.append(f"| the peers' lattice, on their finer mesh ({fine['triangles']} triangles) | 0 "
+                f"| {fine['liggghts']['last4_work_J']:.0f} | {fine['granudamp_mesh']['last4_work_J']:.0f} | "
+                f"| {planes(fine)} |")
     m = d["moved_starts"]
     n = sum(1 for r in d["runs"] if r["start"])
     rows.append(f"| **mean of the {n} moved copies** ± SE | | "
-                + " | ".join(f"**{m[c]['mean_J']:.0f}** ± {m[c]['se_J']:.0f}" for c in codes) + " |")
+                + " | ".join(f"**{m[c]['mean_J']:.0f}** ± {m[c]['se_J']:.0f}" for c in codes) + " | |")
     lb = d["last_bit"]
     rows.append(f"| moved copy {lb['start']}, sphere {lb['sphere']}'s x changed by {lb['x_change_m']:.2g} m "
-                f"(its last bit) | | | {lb['granudamp_mesh']['last4_work_J']:.0f} | |")
+                f"(its last bit) | | | {lb['granudamp_mesh']['last4_work_J']:.0f} | | {planes(lb)} |")
     rows.append("| vs LIGGGHTS ± SE | | | " + " | ".join(
-        f"{100 * m[c]['vs_liggghts']:+.1f} % ± {100 * m[c]['vs_liggghts_se']:.1f} %" for c in codes[1:]) + " |")
+        f"{100 * m[c]['vs_liggghts']:+.1f} % ± {100 * m[c]['vs_liggghts_se']:.1f} %" for c in codes[1:]) + " | |")
     return "\n".join(rows)
 
 
