@@ -41,8 +41,9 @@ class Claim:
     ``value``, or within ``value = (lo, hi)``; otherwise the text says how far that
     point is from the optimum),
     ``"rises"`` / ``"falls"`` (from the first to the last value, by more than ``tol``
-    of the larger), ``"flat"`` (within ``tol``), ``"below"`` (every value under
-    ``value``).  With
+    of the larger; the page gives the change as a percentage of the first value,
+    or as a factor when it is 2 or more), ``"flat"`` (within ``tol``), ``"below"``
+    (every value under ``value``).  With
     ``by``, the claim holds for each value of that axis (``at`` picks one).
     """
 
@@ -157,6 +158,14 @@ def _optimal_fill_rate(ok):
 DERIVED = {"optimal_fill_rate": _optimal_fill_rate}
 
 
+def _change_text(lo: float, hi: float) -> str:
+    """From ``lo`` to ``hi`` as a reader counts it: a percentage of ``lo``, or the factor when it is 2 or more."""
+    if lo == 0 or lo * hi < 0:
+        return f"{_fmt(hi - lo)} in all"
+    r = hi / lo
+    return f"x{r:.3g}" if r >= 2.0 or r <= 0.5 else f"{100 * (r - 1):+.0f} %"
+
+
 def judge(claim: Claim, df, meta) -> tuple[str, str]:
     """(verdict, what granudamp gives) for one claim; untested when its points are not all stored ok."""
     if df is None:
@@ -195,8 +204,8 @@ def judge(claim: Claim, df, meta) -> tuple[str, str]:
         text = ", ".join(f"{_fmt(y)} at {_fmt(x)}" for x, y in zip(xs, ys)) + steady
         return ("agree" if max(ys) < claim.value else "differ"), text
     lo, hi = ys[0], ys[-1]
-    change = (hi - lo) / max(abs(lo), abs(hi), 1e-300)
-    text = f"{_fmt(lo)} at {_fmt(xs[0])} to {_fmt(hi)} at {_fmt(xs[-1])} ({100 * change:+.0f} %){steady}"
+    change = (hi - lo) / max(abs(lo), abs(hi), 1e-300)      # the verdict's measure: of the larger end
+    text = f"{_fmt(lo)} at {_fmt(xs[0])} to {_fmt(hi)} at {_fmt(xs[-1])} ({_change_text(lo, hi)}){steady}"
     if claim.kind == "rises":
         return ("agree" if change > claim.tol else "differ"), text
     if claim.kind == "falls":
