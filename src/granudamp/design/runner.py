@@ -13,13 +13,13 @@ process (milliseconds per point).
 from __future__ import annotations
 
 import concurrent.futures as cf
-import json
 import math
 import multiprocessing
 import os
 from pathlib import Path
 
-from ..studies import case_key, read_rows, run_point, scheduler_client, write_row
+from ..studies import read_rows, run_point, scheduler_client, write_row
+from ..studies.design import row_keys
 from .objectives import spm_row
 
 
@@ -63,8 +63,8 @@ class PointRunner:
         for r in df.to_dict("records") if len(df) else []:
             row = _clean(r)
             self.rows[r["key"]] = row
-            if isinstance(r.get("case_json"), str) and r["case_json"]:   # also under the key its case has now
-                self.rows.setdefault(case_key(json.loads(r["case_json"])), row)
+            for k in row_keys(r["key"], r.get("case_json")):    # also under the key its case has now
+                self.rows.setdefault(k, row)
         self.ran = 0
 
     def __enter__(self):

@@ -44,6 +44,8 @@ AMOUNT_KEYS = ("count", "fill_ratio", "mass_ratio", "fill_rate")
 #: Keys added after studies were first stored, per case section; unset (None) they do not enter a
 #: point's key, so that the rows stored before them keep their keys.
 LATER_KEYS = {"simulation": ("min_cycles", "max_cycles", "steady_rel_tol"), "filling": ("positions_path",)}
+#: Keys that never enter a point's key: threads never changes the results (bitwise the same for any count).
+NOT_IN_KEY = {"simulation": ("threads",)}
 
 
 class StudyError(CaseError):
@@ -362,24 +364,28 @@ def _resolve(base_data: dict, base_dir, fixed: dict, params: dict, also: dict) -
 def case_key(case: dict) -> str:
     """Stable hash of a resolved case (base_dir, cosmetic keys and simulation.threads left out), 16 hex digits."""
     d = {k: v for k, v in case.items() if k not in ("base_dir", "description")}
-    for section, later in LATER_KEYS.items():
+    for section in LATER_KEYS.keys() | NOT_IN_KEY.keys():
         part = d.get(section)
-        if isinstance(part, dict):   # keys added later, left out while unset, so that older keys stay the same;
-            # threads never changes the results (bitwise the same for any count)
-            d[section] = {k: v for k, v in part.items()
-                          if not (k == "threads" and section == "simulation") and not (k in later and v is None)}
+        if isinstance(part, dict):
+            later, never = LATER_KEYS.get(section, ()), NOT_IN_KEY.get(section, ())
+            d[section] = {k: v for k, v in part.items() if k not in never and not (k in later and v is None)}
     text = json.dumps(d, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def stored_keys(rows) -> set[str]:
-    """The point keys a table of stored rows holds: each row's ``key``, and the key its ``case_json`` has now.
+def row_keys(key: str, case_json) -> set[str]:
+    """A stored row's point keys: its stored ``key``, and the key its ``case_json`` has now.
 
     A row stored while a later key entered the keys unset (``filling.positions_path``
     between its introduction and :data:`LATER_KEYS` taking it in) still
     counts as its point's row, so a resumed study does not run it again.
     """
-    keys = set(rows["key"]) if rows is not None and len(rows) else set()
-    if keys and "case_json" in rows:
-        keys |= {case_key(json.loads(c)) for c in rows["case_json"] if isinstance(c, str) and c}
-    return keys
+    return {key, case_key(json.loads(case_json))} if isinstance(case_json, str) and case_json else {key}
+
+
+def stored_keys(rows) -> set[str]:
+    """The point keys a table of stored rows holds (:func:`row_keys` of each row)."""
+    if rows is None or not len(rows):
+        return set()
+    cases = rows["case_json"] if "case_json" in rows else [None] * len(rows)
+    return set().union(*(row_keys(k, c) for k, c in zip(rows["key"], cases)))
