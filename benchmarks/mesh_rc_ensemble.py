@@ -36,6 +36,7 @@ import argparse
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -65,17 +66,45 @@ def moved_start(lattice: np.ndarray, k: int, jitter_m: float) -> np.ndarray:
     return p
 
 
-def liggghts(peers: Path, start: np.ndarray, work: Path) -> dict:
-    """The harness's RC_f20 --cycles 10 in a copy of the peers' folder whose lattice is ``start``."""
+def liggghts(peers: Path, start: np.ndarray, work: Path, case: str = "RC_f20", cycles: int = 10,
+             contact: tuple[float, float] | None = None) -> dict:
+    """The harness's ``case --cycles cycles`` in a copy of the peers' folder whose RC lattice is ``start``.
+
+    ``contact = (restitution, friction)`` sets both the particle-particle and
+    the particle-wall values in the copy (``liggghts/RC.in`` and ``cases.py``),
+    rolling friction unchanged; ``None`` keeps the peers' 0.2 and 0.5.
+    """
     shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
     np.savetxt(work / "geom" / "RC_particles.txt", start, fmt="%.12e")
     lines = [f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in start[:, :3]]
     (work / "geom" / "RC_particles.lig").write_text(f"# {len(start)} spheres (benchmarks/mesh_rc_ensemble.py)\n"
                                                     + "".join(lines))
-    subprocess.run([str(work / "run_peer.sh"), "RC_f20", "liggghts", "--cycles", "10"], check=True,
+    if contact is not None:
+        set_rc_contact(work, *contact)
+    subprocess.run([str(work / "run_peer.sh"), case, "liggghts", "--cycles", str(cycles)], check=True,
                    env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
-    s = json.loads((work / "results" / "RC_f20_liggghts_c10" / "summary.json").read_text())
-    return {"last4_work_J": s["E_last4"], "work_per_cycle_J": s["W_per_cycle"]}
+    s = json.loads((work / "results" / f"{case}_liggghts_c{cycles}" / "summary.json").read_text())
+    w = s["W_per_cycle"]
+    return {"last4_work_J": sum(w[-4:]) / len(w[-4:]), "work_per_cycle_J": w, "wall_s": s["wall_s"]}
+
+
+def set_rc_contact(work: Path, restitution: float, friction: float) -> None:
+    """Set RC's restitution and sliding friction (both pairs) in a copy of the peers' folder."""
+    inp = work / "liggghts" / "RC.in"
+    text = inp.read_text()
+    for prop, value in (("coefficientRestitution", restitution), ("coefficientFriction", friction)):
+        text, n = re.subn(rf"^(fix m\d all property/global {prop} peratomtypepair 2)( [0-9.eE+-]+){{4}}$",
+                          rf"\g<1>{f' {value!r}' * 4}", text, flags=re.M)
+        if n != 1:
+            raise SystemExit(f"{inp}: no single {prop} line to set")
+    inp.write_text(text)
+    cases = work / "cases.py"
+    text, n = re.subn(r'("RC": dict\(.*?)pp=\(0\.2, 0\.5, 0\.01\), pw=\(0\.2, 0\.5, 0\.01\)',
+                      rf"\g<1>pp=({restitution!r}, {friction!r}, 0.01), pw=({restitution!r}, {friction!r}, 0.01)",
+                      cases.read_text(), count=1, flags=re.S)
+    if n != 1:
+        raise SystemExit(f"{cases}: RC's contact values are not the expected (0.2, 0.5, 0.01)")
+    cases.write_text(text)
 
 
 def granudamp(name: str, start_file: Path, extra=()) -> dict:

@@ -211,6 +211,20 @@ def table_mesh_rc_ensemble() -> str:
     return "\n".join(rows)
 
 
+def table_ring_trends_peers() -> str:
+    """RC's friction and restitution trends at 5 Hz in both codes, from docs/data/ring_trends_peers.json."""
+    d = json.loads((DATA / "ring_trends_peers.json").read_text())
+    codes = ("liggghts", "granudamp_mesh", "granudamp_annulus")
+    rows = ["| restitution | friction | LIGGGHTS 3.8, mesh (J) | granudamp, same mesh (J) "
+            "| granudamp, exact annulus (J) | vs (0.2, 0.5): LIGGGHTS / mesh / annulus |",
+            "|---|---|---|---|---|---|"]
+    for v in d["variants"]:
+        rows.append(f"| {v['restitution']:g} | {v['friction']:g} | "
+                    + " | ".join(f"{v[c]['mean_J']:.1f} ± {v[c]['se_J']:.1f}" for c in codes)
+                    + " | " + " / ".join(f"{v[c]['vs_base']:.3f}" for c in codes) + " |")
+    return "\n".join(rows)
+
+
 def table_mesh_vs_primitive() -> str:
     """The same damper as a mesh and as its primitive, from docs/data/mesh_vs_primitive.json."""
     d = json.loads((DATA / "mesh_vs_primitive.json").read_text())
@@ -443,6 +457,7 @@ TABLES = {"bench_speed": table_bench_speed, "bench_threads": table_bench_threads
           "mesh_speed": table_mesh_speed, "mesh_steady": table_mesh_steady,
           "mesh_peers": table_mesh_peers, "mesh_ft_late": table_mesh_ft_late, "contact_cost": table_contact_cost,
           "mesh_vs_primitive": table_mesh_vs_primitive, "mesh_rc_ensemble": table_mesh_rc_ensemble,
+          "ring_trends_peers": table_ring_trends_peers,
           **_folder_tables("optimize_cable"), **_folder_tables("optimize_cable_mass")}
 MARK = re.compile(r"(<!-- table:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 

@@ -6,11 +6,13 @@
 claim of :data:`CLAIMS` against them (agree, differ, or untested where the
 rows are missing or incomplete), and rewrites the text between the
 ``<!-- studies:scoreboard -->`` and ``<!-- studies:claims -->`` /
-``<!-- studies:tables -->`` / ``<!-- studies:progress -->`` markers: the
+``<!-- studies:tables -->`` / ``<!-- studies:progress -->`` /
+``<!-- studies:embedded -->`` markers: the
 scoreboard, one line per claim (what the seed shows, what granudamp gives,
 the verdict and the reason where known), one table per study of its stored
 points, and what is left of every embedded study with the planner's CPU
-hours for it (:func:`granudamp.studies.design.points_left`).  The figures go to
+hours for it (:func:`granudamp.studies.design.points_left`), and the list of
+embedded studies with their full and quick sizes.  The figures go to
 ``docs/figures/studies/<study>/`` (``granudamp.studies.plots.plot_study``).
 ``--check`` writes nothing and fails if the page is out of date;
 ``--data DIR --page FILE`` point it elsewhere (the tests).
@@ -37,14 +39,26 @@ FIGURES = ROOT / "figures" / "studies"
 class Claim:
     """One seed claim: on study ``study``, ``metric`` along ``axis`` does ``kind``.
 
-    ``kind``: ``"argmax"`` / ``"argmin"`` (the optimum is at the grid point nearest
-    ``value``, or within ``value = (lo, hi)``; otherwise the text says how far that
-    point is from the optimum),
-    ``"rises"`` / ``"falls"`` (from the first to the last value, by more than ``tol``
-    of the larger; the page gives the change as a percentage of the first value,
-    or as a factor when it is 2 or more), ``"flat"`` (within ``tol``), ``"below"``
-    (every value under ``value``).  With
-    ``by``, the claim holds for each value of that axis (``at`` picks one).
+    ``kind``:
+
+    - ``"argmax"`` / ``"argmin"``: the optimum is at the grid point nearest
+      ``value``, or within ``value = (lo, hi)``; otherwise the text says how far
+      that point is from the optimum;
+    - ``"rises"`` / ``"falls"``: from the first to the last value, by more than
+      ``tol`` of the larger end (the page gives the change as a percentage of
+      the first value, or as a factor when it is 2 or more); ``"flat"``: within
+      ``tol``;
+    - ``"peak_inside"``: the largest value is at neither end of the axis;
+    - ``"trough"``: the value at the grid point nearest ``value`` is below both
+      its neighbours;
+    - ``"below"``: every value under ``value``; ``"within"``: every value in
+      ``value = (lo, hi)``; ``"near"``: every value within ``tol`` (relative) of
+      ``value``.
+
+    ``at = (axis, value)`` judges only the points with that value; ``where =
+    (axis, lo, hi)`` only those from ``lo`` to ``hi``; ``by = (axis, values)``
+    judges the claim in each of those slices (``None``: every stored value) and
+    agrees only where it holds in all of them.
     """
 
     study: str
@@ -55,71 +69,141 @@ class Claim:
     kind: str
     value: float | tuple | None = None
     tol: float = 0.1
-    at: tuple | None = None      # (axis, value): judge only the points with this value
+    at: tuple | None = None
+    where: tuple | None = None
+    by: tuple | None = None
     reason: str = ""             # why they differ, where known
 
 
+HZ = "motion.frequency_hz"
+FILL = "filling.fill_rate"
+E = "energy_per_cycle_J"
+R_MASS = "radius_at_constant_mass"
+E_PP = "contact.particle_particle.restitution"
+MU_PP = "contact.particle_particle.friction"
+ABOVE_1HZ = (HZ, [2.0, 5.0, 10.0, 20.0])
+PP_FILLS = (FILL, [0.2, 0.6, 0.8])
+
 CLAIMS = [
-    Claim("ring_amplitude_frequency", "thesis Fig. 2.8", "η is highest at small amplitude and high frequency",
-          "motion.amplitude_m", "efficiency", "falls", at=("motion.frequency_hz", 20.0)),
-    Claim("ring_amplitude_frequency", "thesis §2.3.1", "at 1 Hz η rises with the amplitude",
-          "motion.amplitude_m", "efficiency", "rises", at=("motion.frequency_hz", 1.0)),
-    Claim("ring_amplitude_frequency", "thesis §2.3.1", "at A = 50 mm the optimum frequency is 10 Hz",
-          "motion.frequency_hz", "efficiency", "argmax", 10.0, at=("motion.amplitude_m", 0.05)),
-    Claim("ring_amplitude_frequency", "thesis §2.3.1", "at A = 500 mm the optimum frequency is 1 Hz",
-          "motion.frequency_hz", "efficiency", "argmax", 1.0, at=("motion.amplitude_m", 0.5)),
+    # thesis chapter 2: the ring damper alone (Table 2.3), efficiency η = energy per cycle / peak kinetic energy
+    Claim("ring_amplitude_frequency", "thesis Fig. 2.8", "η is highest at small amplitude and high frequency "
+          "(judged: at 20 Hz η falls with the amplitude)", "motion.amplitude_m", "efficiency", "falls", at=(HZ, 20.0)),
+    Claim("ring_amplitude_frequency", "thesis §2.3.1, §2.3.6", "above 1 Hz η falls as the amplitude grows (2, 5, "
+          "10 Hz; 20 Hz is the line above)", "motion.amplitude_m", "efficiency", "falls", by=(HZ, [2.0, 5.0, 10.0]),
+          reason="at 2 Hz and 50 mm the peak acceleration is 0.8 g and the spheres do not lift off (η 4e-5); from "
+                 "100 mm on η falls, 0.84 to 0.28"),
+    Claim("ring_amplitude_frequency", "thesis §2.3.1", "at 0.5 Hz η is almost 0 at every amplitude (judged: below "
+          "0.01)", "motion.amplitude_m", "efficiency", "below", 0.01, at=(HZ, 0.5)),
+    Claim("ring_amplitude_frequency", "thesis §2.3.1, §2.3.6", "at 1 Hz η rises with the amplitude",
+          "motion.amplitude_m", "efficiency", "rises", at=(HZ, 1.0)),
+    Claim("ring_amplitude_frequency", "thesis §2.3.1", "at 1 Hz η peaks at A = 400 mm", "motion.amplitude_m",
+          "efficiency", "argmax", 0.4, at=(HZ, 1.0)),
+    Claim("ring_amplitude_frequency", "thesis §2.3.6", "at A = 50 mm the optimum frequency is 10 Hz",
+          HZ, "efficiency", "argmax", 10.0, at=("motion.amplitude_m", 0.05)),
+    Claim("ring_amplitude_frequency", "thesis §2.3.6", "at A = 500 mm the optimum frequency is 1 Hz",
+          HZ, "efficiency", "argmax", 1.0, at=("motion.amplitude_m", 0.5),
+          reason="η is flat at 500 mm (0.26-0.32 from 1 to 20 Hz), so the optimum moves with differences of that "
+                 "size"),
+    # §2.3.2 lists five optima (0.147, 0.220, 0.220, 0.294, 0.294) for four frequencies: the ranges hold either way
+    Claim("ring_particle_count", "thesis §2.3.2", "at 2 Hz the optimal fill is 0.147-0.220 (40-60 spheres)",
+          "filling.count", "efficiency", "argmax", (40, 60), at=(HZ, 2.0)),
     Claim("ring_particle_count", "thesis §2.3.2", "at 5 Hz the optimal fill is 0.220 (60 spheres)",
-          "filling.count", "efficiency", "argmax", 60, at=("motion.frequency_hz", 5.0)),
-    Claim("ring_particle_count", "thesis §2.3.2", "at 2 Hz the optimal fill is 0.147 (40 spheres)",
-          "filling.count", "efficiency", "argmax", 40, at=("motion.frequency_hz", 2.0)),
-    Claim("ring_radius_constant_mass", "thesis §2.3.3", "η is highest at R = 10 mm",
-          "radius_at_constant_mass", "efficiency", "argmax", 0.01, at=("motion.frequency_hz", 5.0)),
-    Claim("ring_restitution", "thesis §2.3.4", "η falls as the restitution rises",
-          "contact.particle_particle.restitution", "efficiency", "falls", at=("motion.frequency_hz", 5.0)),
-    Claim("ring_friction", "thesis §2.3.5", "η rises with friction",
-          "contact.particle_particle.friction", "efficiency", "rises", at=("motion.frequency_hz", 5.0)),
-    Claim("pipe_clamp_fill_rate", "seed 003 §3.4.1", "the energy dissipated peaks at a fill rate of 80 %",
-          "filling.fill_rate", "energy_per_cycle_J", "argmax", 0.8),
-    Claim("pipe_clamp_size", "seed 003 §3.4.2", "larger spheres dissipate more",
-          "particles.radius_m", "energy_per_cycle_J", "rises"),
-    Claim("pipe_clamp_density", "seed 003 §3.4.3", "denser spheres dissipate more",
-          "particles.material.density_kg_m3", "energy_per_cycle_J", "rises"),
-    Claim("pipe_clamp_restitution", "seed 003 §3.4.4", "the energy falls as the restitution rises",
-          "contact.particle_particle.restitution", "energy_per_cycle_J", "falls"),
-    Claim("pipe_clamp_friction", "seed 003 §3.4.5", "the energy rises with friction",
-          "contact.particle_particle.friction", "energy_per_cycle_J", "rises"),
-    Claim("pipe_clamp_cavities", "seed 003 §3.4.6", "more cavities dissipate more",
-          "container.n_cavities", "energy_per_cycle_J", "rises"),
+          "filling.count", "efficiency", "argmax", 60, at=(HZ, 5.0)),
+    Claim("ring_particle_count", "thesis §2.3.2", "at 10 Hz the optimal fill is 0.220-0.294 (60-80 spheres)",
+          "filling.count", "efficiency", "argmax", (60, 80), at=(HZ, 10.0)),
+    Claim("ring_particle_count", "thesis §2.3.2", "at 20 Hz the optimal fill is 0.294 (80 spheres)",
+          "filling.count", "efficiency", "argmax", 80, at=(HZ, 20.0)),
+    Claim("ring_particle_count", "thesis §2.3.2", "the higher the frequency, the larger the optimal fill (2-20 Hz)",
+          HZ, "optimal_count", "rises", where=(HZ, 2.0, 20.0)),
+    Claim("ring_particle_count", "thesis §2.3.2", "at fill 0.441 (120 spheres) η peaks at 10 Hz", HZ, "efficiency",
+          "argmax", 10.0, at=("filling.count", 120)),
+    Claim("ring_radius_constant_mass", "thesis §2.3.3", "above 2 Hz η is highest at a diameter ratio of 0.45 "
+          "(R 10 mm)", R_MASS, "efficiency", "argmax", 0.01, by=(HZ, [5.0, 10.0, 20.0])),
+    Claim("ring_radius_constant_mass", "thesis §2.3.3", "above 2 Hz η has a trough at a diameter ratio of 0.54 "
+          "(R 12 mm, the spheres block)", R_MASS, "efficiency", "trough", 0.012, by=(HZ, [5.0, 10.0, 20.0])),
+    Claim("ring_radius_constant_mass", "thesis §2.3.3", "at low frequency (2 Hz) η falls as the diameter grows",
+          R_MASS, "efficiency", "falls", at=(HZ, 2.0)),
+    Claim("ring_restitution", "thesis §2.3.6", "η falls as the restitution rises, at every frequency", E_PP,
+          "efficiency", "falls", by=ABOVE_1HZ),
+    Claim("ring_restitution", "thesis §2.3.4", "at a restitution of 1 η is almost 0 at every frequency (judged: "
+          "below a tenth of its value at 0.001)", E_PP, "efficiency", "falls", tol=0.9, by=ABOVE_1HZ),
+    Claim("ring_friction", "thesis §2.3.5", "η is highest at friction 0, at every frequency", MU_PP, "efficiency",
+          "argmax", 0.0, by=ABOVE_1HZ),
+    Claim("ring_friction", "thesis §2.3.5", "from friction 0.25 (0.2 here, Table 2.3) to 1 η barely changes "
+          "(judged: within 15 %)", MU_PP, "efficiency", "flat", tol=0.15, where=(MU_PP, 0.2, 1.0), by=ABOVE_1HZ),
+    Claim("ring_friction", "thesis §2.3.5", "the collision share of the dissipation falls as friction rises",
+          MU_PP, "collision_share", "falls", by=ABOVE_1HZ),
+    # seed 003: the pipe clamp ("total energy dissipated" over a run of fixed length)
+    Claim("pipe_clamp_fill_rate", "seed 003 §3.4.1", "the energy dissipated peaks at a fill rate of 60 %",
+          FILL, E, "argmax", 0.6),
+    Claim("pipe_clamp_size", "seed 003 §3.4.2", "at each fill, the energy falls as the spheres grow",
+          "particles.radius_m", E, "falls", by=("fill_ratio_by_count", None)),
+    Claim("pipe_clamp_density", "seed 003 §3.4.3", "at each fill, denser spheres dissipate more",
+          "particles.material.density_kg_m3", E, "rises", by=PP_FILLS),
+    Claim("pipe_clamp_restitution", "seed 003 §3.4.4", "at each fill, the energy falls as the restitution rises",
+          E_PP, E, "falls", by=PP_FILLS),
+    Claim("pipe_clamp_friction", "seed 003 §3.4.5", "at each fill, the energy rises with friction", MU_PP, E, "rises",
+          by=PP_FILLS),
+    Claim("pipe_clamp_cavities", "seed 003 §3.4.6", "at each fill, the energy peaks with 4 cavities",
+          "container.n_cavities", E, "argmax", 4, by=PP_FILLS,
+          reason="granudamp gives what the seed's own conclusion 3 says instead: the energy rises with the number "
+                 "of cavities"),
+    Claim("pipe_clamp_excitation", "seed 003 §3.5.1", "the energy dissipated in a given time rises with the frequency "
+          "(judged at 2 mm: energy per cycle x f)", HZ, "power_W", "rises", at=("motion.amplitude_m", 0.002)),
+    Claim("pipe_clamp_excitation", "seed 003 §3.5.2", "the energy dissipated rises with the amplitude (judged at "
+          "50 Hz)", "motion.amplitude_m", E, "rises", at=(HZ, 50.0)),
+    # seed 002: the aircraft pipe clamp (fill rate = fraction of the poured capacity)
     Claim("aircraft_amplitude_fill_rate", "seed 002 Figs. 6-7", "at A = 1 mm the optimal fill rate of 3 mm spheres "
-          "is 90-100 % of the poured capacity", "filling.fill_rate", "energy_per_cycle_J", "argmax", (0.9, 1.0),
-          at=("motion.amplitude_m", 0.001)),
+          "is 90-100 % of the poured capacity", FILL, E, "argmax", (0.9, 1.0), at=("motion.amplitude_m", 0.001)),
     Claim("aircraft_amplitude_fill_rate", "seed 002 Fig. 7(b)", "the optimal fill rate falls as the amplitude grows",
           "motion.amplitude_m", "optimal_fill_rate", "falls"),
+    Claim("aircraft_amplitude_fill_rate", "seed 002 Fig. 7(a)", "at every fill rate, the energy rises with the "
+          "amplitude", "motion.amplitude_m", E, "rises", by=(FILL, None)),
+    Claim("aircraft_fill_rate_size", "seed 002 Fig. 6", "at A = 1 mm the optimal fill rate of 1 mm spheres is "
+          "85-100 %", FILL, E, "argmax", (0.85, 1.0), at=("particles.radius_m", 0.0005)),
     Claim("aircraft_fill_rate_size", "seed 002 Fig. 6", "at A = 1 mm the optimal fill rate of 2 mm spheres is "
-          "75-97 %", "filling.fill_rate", "energy_per_cycle_J", "argmax", (0.75, 0.97),
-          at=("particles.radius_m", 0.001)),
-    Claim("shaft_rotation", "seed 004 Table 4", "the damping peaks at 90 rpm",
-          "motion.rotation_rpm", "energy_per_cycle_J", "argmax", 90.0),
-    Claim("shaft_mass_ratio", "seed 004 Table 4", "the damping rises with the mass ratio",
-          "filling.mass_ratio", "energy_per_cycle_J", "rises"),
-    Claim("shaft_amplitude", "seed 004 Table 4", "the damping rises with the amplitude",
-          "motion.amplitude_m", "energy_per_cycle_J", "rises"),
-    Claim("cable_fill_ratio", "seed 001 Fig. 7(a)", "the normalized response falls with the fill ratio",
-          "filling.count", "normalized_response", "falls"),
-    Claim("cable_restitution_friction", "seed 001 Fig. 7(c)", "the response is lowest (best damping) at a "
-          "restitution of 0.8 (μ 0.5)", "contact.particle_particle.restitution", "normalized_response", "argmin", 0.8,
-          at=("contact.particle_particle.friction", 0.5)),
-    Claim("cable_restitution_friction", "seed 001 Fig. 7(d)", "the response is lowest at friction 0 (0.68-0.84 over "
-          "0-1; mean over e here)", "contact.particle_particle.friction", "normalized_response", "argmin", 0.0),
-    Claim("cable_radius_ratio", "seed 001 Fig. 7(b)", "smaller spheres at the same fill damp more (0.70 to 0.73 "
-          "from λ 0.727 to 0.909)", "radius_at_constant_mass", "normalized_response", "rises", tol=0.02),
+          "75-97 %", FILL, E, "argmax", (0.75, 0.97), at=("particles.radius_m", 0.001)),
+    Claim("aircraft_fill_rate_size", "seed 002 Fig. 6", "at A = 1 mm the optimal fill rate of 3 mm spheres is "
+          "90-100 %", FILL, E, "argmax", (0.9, 1.0), at=("particles.radius_m", 0.0015)),
+    # seed 004: the shaft damper, Table 4 (the trend of the total energy consumed, TEC)
+    Claim("shaft_rotation", "seed 004 Table 4", "the damping peaks at 90 rpm", "motion.rotation_rpm", E, "argmax",
+          90.0),
+    Claim("shaft_mass_ratio", "seed 004 Table 4", "the damping peaks at a mass ratio of 5 %", "filling.mass_ratio", E,
+          "argmax", 0.05),
+    Claim("shaft_amplitude", "seed 004 Table 4", "the damping basically keeps constant with the amplitude "
+          "(judged: within 15 %)", "motion.amplitude_m", E, "flat", tol=0.15),
+    Claim("shaft_radius", "seed 004 Table 4", "the damping decreases slightly as the spheres grow",
+          "particles.radius_m", E, "falls", tol=0.02),
+    Claim("shaft_frequency", "seed 004 Table 4", "the damping increases slightly with the frequency (judged: energy "
+          "per cycle x f)", HZ, "power_W", "rises", tol=0.02),
+    Claim("shaft_length", "seed 004 Table 4", "the damping first increases and then decreases with the cavity length",
+          "container.length_m", E, "peak_inside",
+          reason="the seed's own text on its Fig. 18 says the TEC rises with the length and levels off, as here "
+                 "(0.151, 0.147, 0.156 J from 55 to 75 mm)"),
+    # seed 001: the cable with the ring damper at midspan (normalized response: RMS with / without damper)
+    Claim("cable_fill_ratio", "seed 001 Fig. 7(a)", "the response is lowest at a fill ratio of 0.294-0.441 (80-120 "
+          "spheres)", "filling.count", "normalized_response", "argmin", (80, 120)),
+    Claim("cable_restitution", "seed 001 Fig. 7(c)", "the response is lowest (best damping) at a restitution of about "
+          "0.8", E_PP, "normalized_response", "argmin", 0.8),
+    Claim("cable_friction", "seed 001 Fig. 7(d)", "the response is lowest at friction 0", MU_PP,
+          "normalized_response", "argmin", 0.0),
+    Claim("cable_friction", "seed 001 Fig. 7(d)", "from friction 0 to 1 the response lies between 0.68 and 0.84",
+          MU_PP, "normalized_response", "within", (0.68, 0.84)),
+    Claim("cable_radius_ratio", "seed 001 Fig. 7(b)", "smaller spheres at the same fill damp more: 0.70, 0.71, 0.73 "
+          "at λ 0.727, 0.818, 0.909 (R 16-20 mm)", R_MASS, "normalized_response", "rises", tol=0.02,
+          where=(R_MASS, 0.016, 0.02)),
+    Claim("cable_radius_ratio", "seed 001 Fig. 7(b)", "the response is worst at λ 0.545-0.636 (R 12-14 mm), where "
+          "the spheres clog", R_MASS, "normalized_response", "argmax", (0.012, 0.014)),
     Claim("cable_amplitude", "seed 001 Fig. 5(b)", "the normalized response hardly changes from 50 to 500 mm",
           "load.amplitude", "normalized_response", "flat", tol=0.15),
     Claim("cable_frequency", "seed 001 Fig. 5(a)", "the response falls as the frequency rises",
           "load.frequency_hz", "normalized_response", "falls"),
+    Claim("cable_frequency", "thesis §2.4.2", "at 20 Hz the normalized response reaches 0.725 (judged: within 10 %)",
+          "load.frequency_hz", "normalized_response", "near", 0.725, at=("load.frequency_hz", 20.0)),
     Claim("cable_frequency", "seed 001 conclusion 1", "the damper halves the response (RMS acceleration); "
           "judged at 20 Hz, 100 mm: below 0.55", "load.frequency_hz", "normalized_response", "below", 0.55,
-          at=("load.frequency_hz", 20.0)),
+          at=("load.frequency_hz", 20.0),
+          reason="the seed's own Fig. 7(b) gives 0.73 and the thesis 0.725 for this same configuration"),
     Claim("cable_time_1hz", "seed 001 Fig. 4", "at 1 Hz the response falls below 0.7 after 1 s (0.40 at 4.2 s); "
           "whole run here, both tensions", "structure.tension_n", "normalized_response", "below", 0.7,
           reason="at 1 Hz the midspan accelerates at about 1 g: the spheres barely lift off (docs/coupling.md)"),
@@ -154,8 +238,19 @@ def _optimal_fill_rate(ok):
     return best.assign(optimal_fill_rate=best["filling.fill_rate"])
 
 
+def _optimal_count(ok):
+    """Per frequency, the sphere count of the largest efficiency (thesis §2.3.2)."""
+    best = ok.loc[ok.groupby(HZ)["efficiency"].idxmax()]
+    return best.assign(optimal_count=best["filling.count"])
+
+
+def _power(ok):
+    """Energy dissipated per second (W): per cycle times the frequency, the seeds' total over a fixed time."""
+    return ok.assign(power_W=ok["energy_per_cycle_J"] * ok[HZ])
+
+
 #: Metrics derived from a study's rows (one row per value of the claim's axis).
-DERIVED = {"optimal_fill_rate": _optimal_fill_rate}
+DERIVED = {"optimal_fill_rate": _optimal_fill_rate, "optimal_count": _optimal_count, "power_W": _power}
 
 
 def _change_text(lo: float, hi: float) -> str:
@@ -166,51 +261,96 @@ def _change_text(lo: float, hi: float) -> str:
     return f"x{r:.3g}" if r >= 2.0 or r <= 0.5 else f"{100 * (r - 1):+.0f} %"
 
 
+def _same(col, value):
+    return (col - value).abs() < 1e-12
+
+
 def judge(claim: Claim, df, meta) -> tuple[str, str]:
     """(verdict, what granudamp gives) for one claim; untested when its points are not all stored ok."""
     if df is None:
         return "untested", "no full-size rows stored"
-    sel = df
-    if claim.at is not None:
-        if claim.at[0] not in df:
-            return "untested", f"no axis {claim.at[0]}"
-        sel = df[(df[claim.at[0]] - claim.at[1]).abs() < 1e-12]
     n_points = meta["n_points"]
     if len(df) < n_points:
         return "untested", f"{len(df)} of {n_points} points stored"
+    sel = df
+    for axis in [a for a in (claim.at and claim.at[0], claim.where and claim.where[0], claim.by and claim.by[0]) if a]:
+        if axis not in df:
+            return "untested", f"no axis {axis}"
+    if claim.at is not None:
+        sel = sel[_same(sel[claim.at[0]], claim.at[1])]
+    if claim.where is not None:
+        axis, lo, hi = claim.where
+        sel = sel[(sel[axis] >= lo - 1e-12) & (sel[axis] <= hi + 1e-12)]
     ok = sel[sel["status"] == "ok"] if "status" in sel else sel
-    if claim.metric in DERIVED and len(ok):
-        ok = DERIVED[claim.metric](ok)
-    if claim.metric not in ok or len(ok) < (1 if claim.kind == "below" else 2) or ok[claim.metric].isna().any():
-        return "untested", f"{len(ok)} ok point(s) with {claim.metric}"
-    g = ok.groupby(claim.axis)[claim.metric].mean().sort_index()
-    xs, ys = list(g.index), list(g.values)
     steady = ""
     if "steady" in ok:
         steady = f"; {int(ok['steady'].fillna(False).astype(bool).sum())} of {len(ok)} steady"
-    if claim.kind in ("argmax", "argmin"):
-        extreme = max(ys) if claim.kind == "argmax" else min(ys)
+    if claim.by is None:
+        verdict, text = _judge_slice(claim, ok)
+        return verdict, text + ("" if verdict == "untested" else steady)
+    axis, values = claim.by
+    values = sorted(ok[axis].unique()) if values is None else values
+    parts = [(v, *_judge_slice(claim, ok[_same(ok[axis], v)])) for v in values]
+    if any(verdict == "untested" for _, verdict, _ in parts):
+        return "untested", "; ".join(f"at {_fmt(v)}: {t}" for v, verdict, t in parts if verdict == "untested")
+    held = sum(verdict == "agree" for _, verdict, _ in parts)
+    text = f"holds at {held} of {len(parts)}"
+    if len(parts) <= 4:
+        text += ": " + "; ".join(f"at {_fmt(v)}: {t}{'' if verdict == 'agree' else ' (not)'}"
+                                 for v, verdict, t in parts)
+    elif held < len(parts):      # many slices: only those where it does not hold
+        text += "; not at " + "; ".join(f"{_fmt(v)}: {t}" for v, verdict, t in parts if verdict != "agree")
+    return ("agree" if held == len(parts) else "differ"), text + steady
+
+
+def _judge_slice(claim: Claim, ok) -> tuple[str, str]:
+    """(verdict, text) of one claim on the ok rows of one slice."""
+    if claim.metric in DERIVED and len(ok):
+        ok = DERIVED[claim.metric](ok)
+    need = 1 if claim.kind in ("below", "within", "near") else 3 if claim.kind in ("trough", "peak_inside") else 2
+    if claim.metric not in ok or len(ok) < need or ok[claim.metric].isna().any():
+        return "untested", f"{len(ok)} ok point(s) with {claim.metric}"
+    g = ok.groupby(claim.axis)[claim.metric].mean().sort_index()
+    xs, ys = list(g.index), list(g.values)
+    if claim.kind in ("argmax", "argmin", "peak_inside"):
+        extreme = min(ys) if claim.kind == "argmin" else max(ys)
         best = xs[ys.index(extreme)]
+        text = f"optimum at {_fmt(best)} ({_fmt(extreme)})"
+        if claim.kind == "peak_inside":
+            return ("agree" if best not in (xs[0], xs[-1]) else "differ"), text
         lo, hi = claim.value if isinstance(claim.value, tuple) else (claim.value, claim.value)
         inside = [k for k in range(len(xs)) if lo <= xs[k] <= hi] or \
             [min(range(len(xs)), key=lambda k: abs(xs[k] - 0.5 * (lo + hi)))]
         near = max(inside, key=lambda k: ys[k]) if claim.kind == "argmax" else min(inside, key=lambda k: ys[k])
         gap = abs(ys[near] - extreme) / max(abs(extreme), 1e-300)
-        text = f"optimum at {_fmt(best)} ({_fmt(extreme)})"
         if xs[near] != best:
             text += f"; {100 * gap:.0f} % {'below' if claim.kind == 'argmax' else 'above'} it at {_fmt(xs[near])}"
-        return ("agree" if xs[near] == best else "differ"), text + steady
-    if claim.kind == "below":
-        text = ", ".join(f"{_fmt(y)} at {_fmt(x)}" for x, y in zip(xs, ys)) + steady
-        return ("agree" if max(ys) < claim.value else "differ"), text
+        return ("agree" if xs[near] == best else "differ"), text
+    if claim.kind == "trough":
+        k = min(range(len(xs)), key=lambda i: abs(xs[i] - claim.value))
+        left, right = ys[k - 1] if k > 0 else None, ys[k + 1] if k + 1 < len(ys) else None
+        text = ", ".join(f"{_fmt(ys[i])} at {_fmt(xs[i])}" for i in range(max(0, k - 1), min(len(xs), k + 2)))
+        holds = left is not None and right is not None and ys[k] < left and ys[k] < right
+        return ("agree" if holds else "differ"), text
+    if claim.kind in ("below", "within", "near"):
+        text = ", ".join(f"{_fmt(y)} at {_fmt(x)}" for x, y in zip(xs, ys))
+        if claim.kind == "below":
+            holds = max(ys) < claim.value
+        elif claim.kind == "within":
+            holds = claim.value[0] <= min(ys) and max(ys) <= claim.value[1]
+        else:
+            holds = all(abs(y - claim.value) <= claim.tol * abs(claim.value) for y in ys)
+        return ("agree" if holds else "differ"), text
     lo, hi = ys[0], ys[-1]
     change = (hi - lo) / max(abs(lo), abs(hi), 1e-300)      # the verdict's measure: of the larger end
-    text = f"{_fmt(lo)} at {_fmt(xs[0])} to {_fmt(hi)} at {_fmt(xs[-1])} ({_change_text(lo, hi)}){steady}"
+    text = f"{_fmt(lo)} at {_fmt(xs[0])} to {_fmt(hi)} at {_fmt(xs[-1])} ({_change_text(lo, hi)})"
     if claim.kind == "rises":
         return ("agree" if change > claim.tol else "differ"), text
     if claim.kind == "falls":
         return ("agree" if change < -claim.tol else "differ"), text
-    return ("agree" if abs(change) <= claim.tol else "differ"), text
+    if claim.kind == "flat":
+        return ("agree" if abs(change) <= claim.tol else "differ"), text
+    raise ValueError(f"{claim.study}: unknown claim kind {claim.kind!r}")
 
 
 def claims_section(data: Path) -> tuple[str, str]:
@@ -283,12 +423,25 @@ def progress_section(data: Path) -> str:
     return "\n".join(out)
 
 
+def embedded_section() -> str:
+    """Every embedded study: its seed, what it varies, its points at full size and with ``--quick``."""
+    from granudamp.studies.design import embedded_studies, load_study
+
+    out = ["| study | seed | what it varies | full points | quick points |", "|---|---|---|---|---|"]
+    for name in sorted(embedded_studies()):
+        full, quick = load_study(name), load_study(name, quick=True)
+        out.append(f"| `{name}` | {full.spec.reference} | {full.spec.description} | {len(full.points())} "
+                   f"| {len(quick.points())} |")
+    return "\n".join(out)
+
+
 MARK = re.compile(r"(<!-- studies:(?P<name>[a-z]+) -->\n)(?P<body>.*?)(<!-- /studies:(?P=name) -->)", re.S)
 
 
 def render(text: str, data: Path, figures: Path | None, page_dir: Path = ROOT, draw: bool = True) -> str:
     board, claims = claims_section(data)
-    parts = {"scoreboard": board, "claims": claims, "tables": None, "progress": progress_section(data)}
+    parts = {"scoreboard": board, "claims": claims, "tables": None, "progress": progress_section(data),
+             "embedded": embedded_section()}
 
     def sub(m):
         name = m.group("name")

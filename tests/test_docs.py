@@ -46,11 +46,11 @@ def _store(folder, study, axis, values, metric, ys, n_points=None):
 def test_make_studies_judges_a_small_stored_study(tmp_path):
     ms = _make_studies()
     data = tmp_path / "studies"
-    # the seed: the cable's normalized response falls with the fill; stored: it does (agree)
-    _store(data / "cable_fill_ratio", "cable_fill_ratio", "filling.count", [20, 60, 120], "normalized_response",
+    # the seed: the shaft's damping decreases slightly as the spheres grow; stored: it does (agree)
+    _store(data / "shaft_radius", "shaft_radius", "particles.radius_m", [0.005, 0.007, 0.009], "energy_per_cycle_J",
            [0.9, 0.7, 0.5])
-    # the seed: more cavities dissipate more; stored: they do not (differ)
-    _store(data / "pipe_clamp_cavities", "pipe_clamp_cavities", "container.n_cavities", [1, 2, 4],
+    # the seed: the shaft's damping peaks at a mass ratio of 5 %; stored: at 2.5 % (differ)
+    _store(data / "shaft_mass_ratio", "shaft_mass_ratio", "filling.mass_ratio", [0.025, 0.05, 0.1],
            "energy_per_cycle_J", [3.0, 2.0, 1.0])
     # half a study stored: untested
     _store(data / "shaft_amplitude", "shaft_amplitude", "motion.amplitude_m", [0.001, 0.003], "energy_per_cycle_J",
@@ -65,11 +65,50 @@ def test_make_studies_judges_a_small_stored_study(tmp_path):
     text = page.read_text()
     n = len(ms.CLAIMS)
     assert f"Scoreboard: 1 of the seeds' {n} claims agree, 1 differ, {n - 2} untested" in text
-    assert "0.9 at 20 to 0.5 at 120 (-44 %); 2 of 3 steady" in text
+    assert "0.9 at 0.005 to 0.5 at 0.009 (-44 %); 2 of 3 steady" in text
+    assert "optimum at 0.025 (3); 33 % below it at 0.05" in text
     assert "2 of 5 points stored" in text
-    assert "### `cable_fill_ratio` (test): 3 of 3 points" in text
-    assert "![normalized_response_vs_filling-count](fig/cable_fill_ratio/normalized_response_vs_filling-count.png)" \
-        in text
+    assert "### `shaft_radius` (test): 3 of 3 points" in text
+    figure = "energy_per_cycle_J_vs_particles-radius_m"
+    assert f"![{figure}](fig/shaft_radius/{figure}.png)" in text
+
+
+def test_claim_kinds_slices_and_ranges():
+    import pandas as pd
+
+    ms = _make_studies()
+    meta = {"n_points": 9}
+    # three frequencies x three counts; at 5 Hz the middle count is best, at 20 Hz the last
+    rows = [{"motion.frequency_hz": f, "filling.count": n, "status": "ok", "efficiency": y}
+            for f, ys in ((2.0, [1.0, 0.5, 2.0]), (5.0, [1.0, 3.0, 2.0]), (20.0, [1.0, 2.0, 3.0]))
+            for n, y in zip((20, 40, 60), ys)]
+    df = pd.DataFrame(rows)
+
+    def claim(kind, value=None, **kw):
+        return ms.Claim("s", "seed", "shows", "filling.count", "efficiency", kind, value, **kw)
+
+    hz = "motion.frequency_hz"
+    assert ms.judge(claim("argmax", 40, at=(hz, 5.0)), df, meta)[0] == "agree"
+    verdict, text = ms.judge(claim("argmax", 40, by=(hz, [5.0, 20.0])), df, meta)
+    assert verdict == "differ" and text.startswith("holds at 1 of 2: at 5: optimum at 40 (3)")
+    assert "at 20: optimum at 60 (3); 33 % below it at 40 (not)" in text
+    assert ms.judge(claim("rises", by=(hz, None)), df, meta)[0] == "agree"            # every stored frequency
+    assert ms.judge(claim("rises", by=(hz, None), where=("filling.count", 20, 40)), df, meta)[0] == "differ"
+    assert ms.judge(claim("peak_inside", at=(hz, 5.0)), df, meta)[0] == "agree"
+    assert ms.judge(claim("peak_inside", at=(hz, 20.0)), df, meta)[0] == "differ"
+    assert ms.judge(claim("trough", 40, at=(hz, 2.0)), df, meta) == ("agree", "1 at 20, 0.5 at 40, 2 at 60")
+    assert ms.judge(claim("trough", 20, at=(hz, 2.0)), df, meta)[0] == "differ"       # an end is no trough
+    assert ms.judge(claim("within", (0.9, 3.1), at=(hz, 20.0)), df, meta)[0] == "agree"
+    assert ms.judge(claim("within", (0.9, 2.5), at=(hz, 20.0)), df, meta)[0] == "differ"
+    assert ms.judge(claim("near", 2.0, tol=0.5, at=(hz, 5.0)), df, meta)[0] == "agree"
+    assert ms.judge(claim("near", 2.0, tol=0.4, at=(hz, 5.0)), df, meta)[0] == "differ"
+    assert ms.judge(claim("falls", by=(hz, [2.0])), df.iloc[:5], meta) == ("untested", "5 of 9 points stored")
+    # derived metrics: the optimal count per frequency rises with it; power = energy per cycle x frequency
+    opt = ms.Claim("s", "seed", "shows", hz, "optimal_count", "rises")
+    assert ms.judge(opt, df, meta) == ("differ", "60 at 2 to 60 at 20 (+0 %)")       # 60, 40, 60
+    assert ms.judge(ms.Claim("s", "seed", "shows", hz, "optimal_count", "argmin", 5.0), df, meta)[0] == "agree"
+    power = ms.DERIVED["power_W"](df.assign(energy_per_cycle_J=1.0))
+    assert list(power["power_W"]) == [2.0] * 3 + [5.0] * 3 + [20.0] * 3
 
 
 def test_make_studies_page_is_up_to_date():

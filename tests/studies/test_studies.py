@@ -111,6 +111,24 @@ values = [0.2]
     assert s.points()[0]["case"]["filling"]["count"] is None
 
 
+def test_also_keys_take_the_axis_value_or_their_own(tmp_path):
+    # seed 003 Fig. 13: particle-wall friction 0.02 above particle-particle; restitution follows as it is
+    s = studies.load_study(write_study(tmp_path, """
+[[axes]]
+key = "contact.particle_particle.friction"
+values = [0.15, 0.55]
+also = [{ key = "contact.particle_wall.friction", values = [0.17, 0.57] }]
+[[axes]]
+key = "contact.particle_particle.restitution"
+values = [0.3, 0.6]
+also = ["contact.particle_wall.restitution"]
+"""))
+    got = {(c["particle_particle"]["friction"], c["particle_wall"]["friction"], c["particle_particle"]["restitution"],
+            c["particle_wall"]["restitution"]) for c in (p["case"]["contact"] for p in s.points())}
+    assert got == {(0.15, 0.17, 0.3, 0.3), (0.15, 0.17, 0.6, 0.6), (0.55, 0.57, 0.3, 0.3), (0.55, 0.57, 0.6, 0.6)}
+    assert len({p["key"] for p in s.points()}) == 4
+
+
 def test_quick_section_replaces_axes_and_merges_set(tmp_path):
     p = write_study(tmp_path, GRID + """
 [quick]
@@ -139,6 +157,9 @@ def test_embedded_studies_load_in_both_sizes(name):
     ('[[axes]]\nkey = "fill_ratio_by_count"\nvalues = ["x"]', "fill_ratio_by_count: expected a number"),
     ('[[axes]]\nkey = "motion.frequency_hz"\nvalues = [1.0]\n[[axes]]\nkey = "motion.frequency_hz"\nvalues = [2.0]',
      "axes: the same key appears twice"),
+    ('[[axes]]\nkey = "contact.particle_particle.friction"\nvalues = [0.1, 0.2]\n'
+     'also = [{ key = "contact.particle_wall.friction", values = [0.3] }]',
+     "contact.particle_particle.friction: also contact.particle_wall.friction: 1 values for the axis's 2"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, axes, message):
     p = write_study(tmp_path, axes)

@@ -95,7 +95,7 @@ class Study:
         if self._points is None:
             out = []
             for i, params in enumerate(self.design()):
-                also = {a.key: a.also for a in self.spec.axes if a.also}
+                also = {a.key: a.also_settings() for a in self.spec.axes if a.also}
                 case = resolve_point(self.base_data, self.base_dir, self.spec.set, params, also)
                 out.append({"index": i, "params": params, "case": case, "key": case_key(case)})
             self._points = out
@@ -308,7 +308,7 @@ def _apply_derived(data: dict, base_data: dict, base_dir, key: str, value) -> No
 
 
 def resolve_point(base_data: dict, base_dir, fixed: dict, params: dict,
-                  also: dict[str, list[str]] | None = None) -> dict:
+                  also: dict[str, list] | None = None) -> dict:
     """The fully resolved case of one point, as plain data (every default filled in).
 
     Parameters
@@ -320,7 +320,8 @@ def resolve_point(base_data: dict, base_dir, fixed: dict, params: dict,
     params : dict
         Dotted (or derived) key -> value of this point.
     also : dict, optional
-        Axis key -> further dotted keys set to the same value.
+        Axis key -> further dotted keys set to the same value, or ``(key, value map)``
+        pairs (:meth:`AxisSpec.also_settings`) whose value the map gives for the axis's.
 
     Raises
     ------
@@ -349,7 +350,8 @@ def _resolve(base_data: dict, base_dir, fixed: dict, params: dict, also: dict) -
         else:
             _set(data, k, v)
             for extra in also.get(k, ()):
-                _set(data, extra, v)
+                key, own = (extra, None) if isinstance(extra, str) else extra
+                _set(data, key, v if own is None else own[tuple(v) if isinstance(v, list) else v])
     for k, v in derived:  # after the plain keys, so they see e.g. a changed container
         _apply_derived(data, base_data, base_dir, k, v)
     try:

@@ -68,14 +68,27 @@ class SamplesSpec(Strict):
         return [float(x) for x in v]
 
 
+class AlsoSpec(Strict):
+    """A further key an axis moves with values of its own, one per value of the axis (same order)."""
+
+    key: str = Field(min_length=1)
+    values: list[Any] = Field(min_length=1)
+
+
 class AxisSpec(Strict):
-    """One study parameter: a dotted case key (or a derived key) and its values."""
+    """One study parameter: a dotted case key (or a derived key) and its values.
+
+    ``also`` names further dotted keys the axis sets: a plain key gets the
+    same value; ``{key, values}`` gets its own value for each of the axis's
+    ``values`` (seed 003 Fig. 13 sets the particle-wall friction 0.02 above
+    the particle-particle one, for example).
+    """
 
     key: str = Field(min_length=1)
     values: list[Any] | None = None
     range: RangeSpec | None = None
     samples: SamplesSpec | None = None
-    also: list[str] = Field(default_factory=list)
+    also: list[str | AlsoSpec] = Field(default_factory=list)
     label: str | None = None
 
     @model_validator(mode="after")
@@ -85,7 +98,23 @@ class AxisSpec(Strict):
             raise ValueError("give exactly one of values, range and samples")
         if self.values is not None and len(self.values) == 0:
             raise ValueError("empty axis")
+        for extra in self.also:
+            if isinstance(extra, AlsoSpec):
+                if self.values is None:
+                    raise ValueError(f"also {extra.key}: own values need an axis with values")
+                if len(extra.values) != len(self.values):
+                    raise ValueError(f"also {extra.key}: {len(extra.values)} values for the axis's "
+                                     f"{len(self.values)}")
         return self
+
+    def also_settings(self) -> list[tuple[str, dict | None]]:
+        """``(key, value map)`` per further key: ``None`` for the axis's own value, else axis value -> its value."""
+        return [(e, None) if isinstance(e, str) else (e.key, dict(zip(map(_hashable, self.values), e.values)))
+                for e in self.also]
+
+
+def _hashable(v):
+    return tuple(v) if isinstance(v, list) else v
 
 
 class QuickSpec(Strict):
