@@ -81,11 +81,32 @@ def liggghts(peers: Path, start: np.ndarray, work: Path, case: str = "RC_f20", c
                                                     + "".join(lines))
     if contact is not None:
         set_rc_contact(work, *contact)
+    tail = work / "liggghts" / "common_tail.lig"      # the final dump with the velocities too (columns after r)
+    tail.write_text(tail.read_text().replace("final.dump id x y z radius\n", "final.dump id x y z radius vx vy vz\n"))
     subprocess.run([str(work / "run_peer.sh"), case, "liggghts", "--cycles", str(cycles)], check=True,
                    env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
     s = json.loads((work / "results" / f"{case}_liggghts_c{cycles}" / "summary.json").read_text())
     w = s["W_per_cycle"]
-    return {"last4_work_J": sum(w[-4:]) / len(w[-4:]), "work_per_cycle_J": w, "wall_s": s["wall_s"]}
+    dump = (work / "results" / f"{case}_liggghts_c{cycles}" / "final.dump").read_text().split("ITEM: ATOMS")[1]
+    final = np.array([[float(v) for v in line.split()[1:8]] for line in dump.splitlines()[1:] if line.strip()])
+    # the run ends after whole cycles of u = A sin(w t): the container is back at rest position, moving at +A w
+    p = s["params"]
+    v_container = np.zeros(3)
+    v_container[p["axis"]] = p["A"] * 2.0 * math.pi * p["f"]
+    return {"last4_work_J": sum(w[-4:]) / len(w[-4:]), "work_per_cycle_J": w, "wall_s": s["wall_s"],
+            "final_mean_azimuthal_speed_m_s": mean_azimuthal_speed(final[:, :3], final[:, 4:7] - v_container)}
+
+
+def mean_azimuthal_speed(positions_m: np.ndarray, velocities_m_s: np.ndarray) -> float:
+    """Mean velocity of the spheres around the ring's axis, relative to the container, m/s.
+
+    ``positions_m`` from the axis (x through y = z = 0), ``velocities_m_s``
+    relative to the container; positive counter-clockwise from +y towards +z.
+    About 0 in a bed that only rattles, large in one that circulates around
+    the annulus as a whole.
+    """
+    y, z = positions_m[:, 1], positions_m[:, 2]
+    return float(np.mean((y * velocities_m_s[:, 2] - z * velocities_m_s[:, 1]) / np.hypot(y, z)))
 
 
 def set_rc_contact(work: Path, restitution: float, friction: float) -> None:

@@ -28,11 +28,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import tempfile
 from pathlib import Path
 
 import numpy as np
-from mesh_rc_ensemble import liggghts, moved_start, stats
+from mesh_rc_ensemble import liggghts, mean_azimuthal_speed, moved_start, stats
 
 from granudamp.case.load import load_case
 from granudamp.engine import simulate
@@ -45,17 +46,33 @@ VARIANTS = [(0.2, 0.5), (0.2, 0.0), (0.2, 0.2), (0.2, 1.0), (1.0, 0.5)]
 BASE = (0.2, 0.5)
 
 
-def granudamp(name: str, start_file: Path, contact: tuple[float, float], cycles: int) -> dict:
+def granudamp(name: str, start_file: Path, contact: tuple[float, float], cycles: int, shift) -> dict:
+    """The peers' RC_f5 protocol in granudamp from ``start_file`` with ``contact = (restitution, friction)``.
+
+    Besides the work per cycle, the bed's mean speed around the ring relative to
+    the container (:func:`mesh_rc_ensemble.mean_azimuthal_speed`) at the last of
+    4 snapshots per cycle and over the last 4 cycles; ``shift`` (m, (3,)) is the
+    case's translation of the peers' frame.
+    """
     e, mu = contact
     sets = [f"contact.{pair}.{key}={value!r}" for pair in ("particle_particle", "particle_wall")
             for key, value in (("restitution", e), ("friction", mu))]
     start = ["filling.layout=file", f"filling.positions_path={start_file}"]
-    count = ["simulation.warmup_cycles=1", f"simulation.counted_cycles={cycles - 1}"]
+    count = ["simulation.warmup_cycles=1", f"simulation.counted_cycles={cycles - 1}", "output.snapshots_per_cycle=4"]
     case = load_case(name, list(PEER_CASES["RC_f5"][1]) + start + count + sets)
     r = simulate(case)
     w = r.summary["work_per_cycle_J"]
-    return {"last4_work_J": sum(w[-4:]) / 4, "work_per_cycle_J": w,
-            "collision_share": r.summary.get("collision_share")}
+    m = case.motion          # u = A sin(w t + phi) along the direction: the container's velocity at a snapshot
+    om, phi, d = 2.0 * math.pi * m.frequency_hz, math.radians(m.phase_deg), np.asarray(m.direction, float)
+    d = d / np.linalg.norm(d)
+    speeds = [mean_azimuthal_speed(s.positions_m - s.container_displacement_m - shift,
+                                   s.velocities_m_s - m.amplitude_m * om * math.cos(om * s.time_s + phi) * d)
+              for s in r.snapshots]
+    return {"last4_work_J": sum(w[-4:]) / len(w[-4:]), "work_per_cycle_J": w,
+            "loop_wall_s": r.summary.get("loop_wall_s"),
+            "collision_share": r.summary.get("collision_share"),
+            "final_mean_azimuthal_speed_m_s": speeds[-1],
+            "last4_mean_azimuthal_speed_m_s": float(np.mean(speeds[-16:]))}
 
 
 def main() -> None:
@@ -83,8 +100,8 @@ def main() -> None:
                 row = {"start": k, "restitution": e, "friction": mu,
                        "liggghts": liggghts(peers, start, Path(tmp) / f"peers_{k}_{e}_{mu}", "RC_f5", a.cycles,
                                             (e, mu)),
-                       "granudamp_mesh": granudamp("ring_cable_mesh", f, (e, mu), a.cycles),
-                       "granudamp_annulus": granudamp("ring_cable", f, (e, mu), a.cycles)}
+                       "granudamp_mesh": granudamp("ring_cable_mesh", f, (e, mu), a.cycles, shift),
+                       "granudamp_annulus": granudamp("ring_cable", f, (e, mu), a.cycles, shift)}
                 runs.append(row)
                 print(k, e, mu, {c: round(row[c]["last4_work_J"], 1) for c in codes}, flush=True)
     variants = []

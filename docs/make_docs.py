@@ -215,13 +215,22 @@ def table_ring_trends_peers() -> str:
     """RC's friction and restitution trends at 5 Hz in both codes, from docs/data/ring_trends_peers.json."""
     d = json.loads((DATA / "ring_trends_peers.json").read_text())
     codes = ("liggghts", "granudamp_mesh", "granudamp_annulus")
+
+    def speed(e, mu, code, key):         # the bed's mean speed around the ring (either way), mean over the starts
+        v = [abs(r[code][key]) for r in d["runs"] if (r["restitution"], r["friction"]) == (e, mu)]
+        return f"{sum(v) / len(v):.2f}"
+
     rows = ["| restitution | friction | LIGGGHTS 3.8, mesh (J) | granudamp, same mesh (J) "
-            "| granudamp, exact annulus (J) | vs (0.2, 0.5): LIGGGHTS / mesh / annulus |",
-            "|---|---|---|---|---|---|"]
+            "| granudamp, exact annulus (J) | vs (0.2, 0.5): LIGGGHTS / mesh / annulus "
+            "| speed around the ring (m/s): LIGGGHTS at the end / mesh / annulus, last 4 cycles |",
+            "|---|---|---|---|---|---|---|"]
     for v in d["variants"]:
-        rows.append(f"| {v['restitution']:g} | {v['friction']:g} | "
+        e, mu = v["restitution"], v["friction"]
+        rows.append(f"| {e:g} | {mu:g} | "
                     + " | ".join(f"{v[c]['mean_J']:.1f} ± {v[c]['se_J']:.1f}" for c in codes)
-                    + " | " + " / ".join(f"{v[c]['vs_base']:.3f}" for c in codes) + " |")
+                    + " | " + " / ".join(f"{v[c]['vs_base']:.3f}" for c in codes)
+                    + f" | {speed(e, mu, 'liggghts', 'final_mean_azimuthal_speed_m_s')} / "
+                    + " / ".join(speed(e, mu, c, "last4_mean_azimuthal_speed_m_s") for c in codes[1:]) + " |")
     return "\n".join(rows)
 
 

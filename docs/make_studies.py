@@ -92,8 +92,8 @@ CLAIMS = [
           "10 Hz; 20 Hz is the line above)", "motion.amplitude_m", "efficiency", "falls", by=(HZ, [2.0, 5.0, 10.0]),
           reason="at 2 Hz and 50 mm the peak acceleration is 0.8 g and the spheres do not lift off (η 4e-5); from "
                  "100 mm on η falls, 0.84 to 0.28"),
-    Claim("ring_amplitude_frequency", "thesis §2.3.1", "at 0.5 Hz η is almost 0 at every amplitude (judged: below "
-          "0.01)", "motion.amplitude_m", "efficiency", "below", 0.01, at=(HZ, 0.5)),
+    Claim("ring_amplitude_frequency", "thesis §2.3.1", "at 0.5 Hz η is almost 0 at every amplitude (§2.3.6 says it "
+          "rises, as at 1 Hz; judged: below 0.01)", "motion.amplitude_m", "efficiency", "below", 0.01, at=(HZ, 0.5)),
     Claim("ring_amplitude_frequency", "thesis §2.3.1, §2.3.6", "at 1 Hz η rises with the amplitude",
           "motion.amplitude_m", "efficiency", "rises", at=(HZ, 1.0)),
     Claim("ring_amplitude_frequency", "thesis §2.3.1", "at 1 Hz η peaks at A = 400 mm", "motion.amplitude_m",
@@ -124,13 +124,22 @@ CLAIMS = [
     Claim("ring_radius_constant_mass", "thesis §2.3.3", "at low frequency (2 Hz) η falls as the diameter grows",
           R_MASS, "efficiency", "falls", at=(HZ, 2.0)),
     Claim("ring_restitution", "thesis §2.3.6", "η falls as the restitution rises, at every frequency", E_PP,
-          "efficiency", "falls", by=ABOVE_1HZ),
+          "efficiency", "falls", by=ABOVE_1HZ,
+          reason="at 2 Hz (1.6 g) the collision share falls from 0.51 to 0 over the axis while η stays: friction "
+                 "takes the dissipation over"),
     Claim("ring_restitution", "thesis §2.3.4", "at a restitution of 1 η is almost 0 at every frequency (judged: "
-          "below a tenth of its value at 0.001)", E_PP, "efficiency", "falls", tol=0.9, by=ABOVE_1HZ),
+          "below a tenth of its value at 0.001)", E_PP, "efficiency", "falls", tol=0.9, by=ABOVE_1HZ,
+          reason="friction (μ 0.5) still dissipates at e = 1; LIGGGHTS on the same starts keeps 0.81 of its e = 0.2 "
+                 "value at 5 Hz, granudamp 0.83 (docs/validation.md, the ring's trends in both codes)"),
     Claim("ring_friction", "thesis §2.3.5", "η is highest at friction 0, at every frequency", MU_PP, "efficiency",
-          "argmax", 0.0, by=ABOVE_1HZ),
+          "argmax", 0.0, by=ABOVE_1HZ,
+          reason="without friction the bed locks into going round the annulus once a cycle and hardly collides; "
+                 "LIGGGHTS on the same starts does the same and loses 57 % of its μ 0.5 dissipation at 5 Hz "
+                 "(docs/validation.md, the ring's trends in both codes)"),
     Claim("ring_friction", "thesis §2.3.5", "from friction 0.25 (0.2 here, Table 2.3) to 1 η barely changes "
-          "(judged: within 15 %)", MU_PP, "efficiency", "flat", tol=0.15, where=(MU_PP, 0.2, 1.0), by=ABOVE_1HZ),
+          "(judged: within 15 %)", MU_PP, "efficiency", "flat", tol=0.15, where=(MU_PP, 0.2, 1.0), by=ABOVE_1HZ,
+          reason="LIGGGHTS falls too at 5 Hz, 15 % from μ 0.2 to 1 (granudamp on the same mesh 19 %; "
+                 "docs/validation.md)"),
     Claim("ring_friction", "thesis §2.3.5", "the collision share of the dissipation falls as friction rises",
           MU_PP, "collision_share", "falls", by=ABOVE_1HZ),
     # seed 003: the pipe clamp ("total energy dissipated" over a run of fixed length)
@@ -142,8 +151,8 @@ CLAIMS = [
           "particles.material.density_kg_m3", E, "rises", by=PP_FILLS),
     Claim("pipe_clamp_restitution", "seed 003 §3.4.4", "at each fill, the energy falls as the restitution rises",
           E_PP, E, "falls", by=PP_FILLS),
-    Claim("pipe_clamp_friction", "seed 003 §3.4.5", "at each fill, the energy rises with friction", MU_PP, E, "rises",
-          by=PP_FILLS),
+    Claim("pipe_clamp_friction", "seed 003 §3.4.5", "the energy rises with friction (judged at each of the study's "
+          "fills)", MU_PP, E, "rises", by=PP_FILLS),
     Claim("pipe_clamp_cavities", "seed 003 §3.4.6", "at each fill, the energy peaks with 4 cavities",
           "container.n_cavities", E, "argmax", 4, by=PP_FILLS,
           reason="granudamp gives what the seed's own conclusion 3 says instead: the energy rises with the number "
@@ -167,7 +176,9 @@ CLAIMS = [
           "90-100 %", FILL, E, "argmax", (0.9, 1.0), at=("particles.radius_m", 0.0015)),
     # seed 004: the shaft damper, Table 4 (the trend of the total energy consumed, TEC)
     Claim("shaft_rotation", "seed 004 Table 4", "the damping peaks at 90 rpm", "motion.rotation_rpm", E, "argmax",
-          90.0),
+          90.0, reason="the seed's mechanism, spheres held to the wall by the centrifugal force, sets in near "
+                       "ω²r/g = 1 at the sphere centres (r 55 mm): 0.50 at 90 rpm, 0.89 at 120, 1.38 at 150; "
+                       "granudamp's energy falls only after 120 rpm"),
     Claim("shaft_mass_ratio", "seed 004 Table 4", "the damping peaks at a mass ratio of 5 %", "filling.mass_ratio", E,
           "argmax", 0.05),
     Claim("shaft_amplitude", "seed 004 Table 4", "the damping basically keeps constant with the amplitude "
