@@ -73,6 +73,7 @@ class Claim:
     where: tuple | None = None
     by: tuple | None = None
     reason: str = ""             # why they differ, where known
+    note: str = ""               # what else the rows show, whatever the verdict
 
 
 HZ = "motion.frequency_hz"
@@ -98,6 +99,11 @@ CLAIMS = [
           "motion.amplitude_m", "efficiency", "rises", at=(HZ, 1.0)),
     Claim("ring_amplitude_frequency", "thesis §2.3.1", "at 1 Hz η peaks at A = 400 mm", "motion.amplitude_m",
           "efficiency", "argmax", 0.4, at=(HZ, 1.0)),
+    Claim("ring_amplitude_frequency", "thesis §2.3.1", "collisions take 60-90 % of the dissipation (Fig. 2.10; "
+          "judged at 20 Hz)", "motion.amplitude_m", "collision_share", "within", (0.6, 0.9), at=(HZ, 20.0),
+          reason="YADE's own breakdown on the peers' RC gives 0.26 at 5 Hz and 0.32 at 20 Hz over cycles 7-10 "
+                 "(normal damping over its contact law's dissipation, shared/peers/results/RC_f*_yade_c10): "
+                 "friction and tangential damping take most of it in both codes"),
     Claim("ring_amplitude_frequency", "thesis §2.3.6", "at A = 50 mm the optimum frequency is 10 Hz",
           HZ, "efficiency", "argmax", 10.0, at=("motion.amplitude_m", 0.05)),
     Claim("ring_amplitude_frequency", "thesis §2.3.6", "at A = 500 mm the optimum frequency is 1 Hz",
@@ -195,11 +201,18 @@ CLAIMS = [
     Claim("cable_fill_ratio", "seed 001 Fig. 7(a)", "the response is lowest at a fill ratio of 0.294-0.441 (80-120 "
           "spheres)", "filling.count", "normalized_response", "argmin", (80, 120)),
     Claim("cable_restitution", "seed 001 Fig. 7(c)", "the response is lowest (best damping) at a restitution of about "
-          "0.8", E_PP, "normalized_response", "argmin", 0.8),
+          "0.8", E_PP, "normalized_response", "argmin", 0.8,
+          reason="by the midspan displacement the response is flat, 0.724-0.726 from e 0.001 to 1: the restitution "
+                 "changes the impact spikes the RMS acceleration counts, not the cable's motion"),
     Claim("cable_friction", "seed 001 Fig. 7(d)", "the response is lowest at friction 0", MU_PP,
-          "normalized_response", "argmin", 0.0),
+          "normalized_response", "argmin", 0.0,
+          note="μ 0 dissipates a seventh of μ 0.2's energy, and by the midspan displacement (0.763 against "
+               "0.724-0.731) and the low-pass acceleration (0.686 against 0.642-0.660) it is the worst: the others' "
+               "RMS acceleration is raised by high-frequency impact spikes, which μ 0 makes fewer of"),
     Claim("cable_friction", "seed 001 Fig. 7(d)", "from friction 0 to 1 the response lies between 0.68 and 0.84",
-          MU_PP, "normalized_response", "within", (0.68, 0.84)),
+          MU_PP, "normalized_response", "within", (0.68, 0.84),
+          reason="only μ 0.2 is outside (0.894), by its high-frequency part: its low-pass response, 0.642, is the "
+                 "best of the five"),
     Claim("cable_radius_ratio", "seed 001 Fig. 7(b)", "smaller spheres at the same fill damp more: 0.70, 0.71, 0.73 "
           "at λ 0.727, 0.818, 0.909 (R 16-20 mm)", R_MASS, "normalized_response", "rises", tol=0.02,
           where=(R_MASS, 0.016, 0.02)),
@@ -374,7 +387,7 @@ def claims_section(data: Path) -> tuple[str, str]:
             cache[c.study] = read_study(data / c.study)
         verdict, gives = judge(c, *cache[c.study])
         count[verdict] += 1
-        reason = c.reason if verdict == "differ" else ""
+        reason = "; ".join(t for t in (c.reason if verdict == "differ" else "", c.note) if t)
         lines.append(f"| `{c.study}` | {c.seed} | {c.shows} | {gives} | **{verdict}** | {reason} |")
     board = (f"**Scoreboard: {count['agree']} of the seeds' {len(CLAIMS)} claims agree, {count['differ']} differ, "
              f"{count['untested']} untested** (judged at full size from the rows in `docs/data/studies/`).")
