@@ -193,6 +193,8 @@ CLAIMS = [
           "particles.radius_m", E, "falls", tol=0.02),
     Claim("shaft_frequency", "seed 004 Table 4", "the damping increases slightly with the frequency (judged: energy "
           "per cycle x f)", HZ, "power_W", "rises", tol=0.02),
+    Claim("shaft_frequency", "seed 004 Fig. 12", "the same over the 3-8 Hz of its Fig. 12", HZ, "power_W", "rises",
+          tol=0.02, where=(HZ, 3.0, 8.0)),
     Claim("shaft_length", "seed 004 Table 4", "the damping first increases and then decreases with the cavity length",
           "container.length_m", E, "peak_inside",
           reason="the seed's own text on its Fig. 18 says the TEC rises with the length and levels off, as here "
@@ -202,17 +204,23 @@ CLAIMS = [
           "spheres)", "filling.count", "normalized_response", "argmin", (80, 120)),
     Claim("cable_restitution", "seed 001 Fig. 7(c)", "the response is lowest (best damping) at a restitution of about "
           "0.8", E_PP, "normalized_response", "argmin", 0.8,
-          reason="by the midspan displacement the response is flat, 0.724-0.726 from e 0.001 to 1: the restitution "
-                 "changes the impact spikes the RMS acceleration counts, not the cable's motion"),
+          reason="the restitution changes the impact spikes the RMS acceleration counts more than the cable's "
+                 "motion: see the two lines below"),
+    Claim("cable_restitution", "seed 001 Fig. 7(c)", "the same, read by the midspan displacement (not the seed's "
+          "reading)", E_PP, "displacement_normalized_response", "argmin", 0.8),
+    Claim("cable_restitution", "seed 001 Fig. 7(c)", "the same, read by the low-pass acceleration (not the seed's "
+          "reading)", E_PP, "lowpass_normalized_response", "argmin", 0.8),
     Claim("cable_friction", "seed 001 Fig. 7(d)", "the response is lowest at friction 0", MU_PP,
           "normalized_response", "argmin", 0.0,
-          note="μ 0 dissipates a seventh of μ 0.2's energy, and by the midspan displacement (0.763 against "
-               "0.724-0.731) and the low-pass acceleration (0.686 against 0.642-0.660) it is the worst: the others' "
-               "RMS acceleration is raised by high-frequency impact spikes, which μ 0 makes fewer of"),
+          note="μ 0 dissipates the least (energy per cycle in the table below) and is the worst by the two "
+               "readings below: its RMS acceleration is the lowest because it makes fewer impact spikes"),
+    Claim("cable_friction", "seed 001 Fig. 7(d)", "the same, read by the midspan displacement (not the seed's "
+          "reading)", MU_PP, "displacement_normalized_response", "argmin", 0.0),
+    Claim("cable_friction", "seed 001 Fig. 7(d)", "the same, read by the low-pass acceleration (not the seed's "
+          "reading)", MU_PP, "lowpass_normalized_response", "argmin", 0.0),
     Claim("cable_friction", "seed 001 Fig. 7(d)", "from friction 0 to 1 the response lies between 0.68 and 0.84",
           MU_PP, "normalized_response", "within", (0.68, 0.84),
-          reason="only μ 0.2 is outside (0.894), by its high-frequency part: its low-pass response, 0.642, is the "
-                 "best of the five"),
+          reason="only μ 0.2 is outside, by its high-frequency part: its low-pass response is the best of the five"),
     Claim("cable_radius_ratio", "seed 001 Fig. 7(b)", "smaller spheres at the same fill damp more: 0.70, 0.71, 0.73 "
           "at λ 0.727, 0.818, 0.909 (R 16-20 mm)", R_MASS, "normalized_response", "rises", tol=0.02,
           where=(R_MASS, 0.016, 0.02)),
@@ -339,6 +347,7 @@ def _judge_slice(claim: Claim, ok) -> tuple[str, str]:
     if claim.kind in ("argmax", "argmin", "peak_inside"):
         extreme = min(ys) if claim.kind == "argmin" else max(ys)
         best = xs[ys.index(extreme)]
+        span = (max(ys) - min(ys)) / max(abs(max(ys)), abs(min(ys)), 1e-300)
         text = f"optimum at {_fmt(best)} ({_fmt(extreme)})"
         if claim.kind == "peak_inside":
             return ("agree" if best not in (xs[0], xs[-1]) else "differ"), text
@@ -349,6 +358,8 @@ def _judge_slice(claim: Claim, ok) -> tuple[str, str]:
         gap = abs(ys[near] - extreme) / max(abs(extreme), 1e-300)
         if xs[near] != best:
             text += f"; {100 * gap:.0f} % {'below' if claim.kind == 'argmax' else 'above'} it at {_fmt(xs[near])}"
+        if span < 0.05:          # a flat line: say so, the optimum then rests on differences that small
+            text += f"; all within {100 * span:.1g} %"
         return ("agree" if xs[near] == best else "differ"), text
     if claim.kind == "trough":
         k = min(range(len(xs)), key=lambda i: abs(xs[i] - claim.value))

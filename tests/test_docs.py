@@ -88,7 +88,9 @@ def test_claim_kinds_slices_and_ranges():
         return ms.Claim("s", "seed", "shows", "filling.count", "efficiency", kind, value, **kw)
 
     hz = "motion.frequency_hz"
-    assert ms.judge(claim("argmax", 40, at=(hz, 5.0)), df, meta)[0] == "agree"
+    assert ms.judge(claim("argmax", 40, at=(hz, 5.0)), df, meta) == ("agree", "optimum at 40 (3)")
+    flat = df.assign(efficiency=[1.0, 1.01, 1.0] * 3)          # a flat line says how flat
+    assert ms.judge(claim("argmax", 40, at=(hz, 5.0)), flat, meta) == ("agree", "optimum at 40 (1.01); all within 1 %")
     verdict, text = ms.judge(claim("argmax", 40, by=(hz, [5.0, 20.0])), df, meta)
     assert verdict == "differ" and text.startswith("holds at 1 of 2: at 5: optimum at 40 (3)")
     assert "at 20: optimum at 60 (3); 33 % below it at 40 (not)" in text
