@@ -114,7 +114,9 @@ CLAIMS = [
     Claim("ring_particle_count", "thesis §2.3.2", "at 2 Hz the optimal fill is 0.147-0.220 (40-60 spheres)",
           "filling.count", "efficiency", "argmax", (40, 60), at=(HZ, 2.0)),
     Claim("ring_particle_count", "thesis §2.3.2", "at 5 Hz the optimal fill is 0.220 (60 spheres)",
-          "filling.count", "efficiency", "argmax", 60, at=(HZ, 5.0)),
+          "filling.count", "efficiency", "argmax", 60, at=(HZ, 5.0),
+          reason="a gap of a few % is inside what one run says: at 5 Hz, granudamp's runs of the base case from three "
+                 "starts, on the mesh and the annulus, span 199-231 J per cycle (docs/validation.md)"),
     Claim("ring_particle_count", "thesis §2.3.2", "at 10 Hz the optimal fill is 0.220-0.294 (60-80 spheres)",
           "filling.count", "efficiency", "argmax", (60, 80), at=(HZ, 10.0)),
     Claim("ring_particle_count", "thesis §2.3.2", "at 20 Hz the optimal fill is 0.294 (80 spheres)",
