@@ -101,9 +101,9 @@ CLAIMS = [
           "efficiency", "argmax", 0.4, at=(HZ, 1.0)),
     Claim("ring_amplitude_frequency", "thesis §2.3.1", "collisions take 60-90 % of the dissipation (Fig. 2.10; "
           "judged at 20 Hz)", "motion.amplitude_m", "collision_share", "within", (0.6, 0.9), at=(HZ, 20.0),
-          reason="YADE's own breakdown on the peers' RC gives 0.26 at 5 Hz and 0.32 at 20 Hz over cycles 7-10 "
-                 "(normal damping over its contact law's dissipation, shared/peers/results/RC_f*_yade_c10): "
-                 "friction and tangential damping take most of it in both codes"),
+          reason="YADE's own breakdown on the peers' RC (their lattice start) gives 0.26 at 5 Hz and 0.32 at 20 Hz "
+                 "over cycles 7-10 (normal damping over its contact law's dissipation, shared/peers/results/"
+                 "RC_f*_yade_c10): friction and tangential damping take most of it in both codes"),
     Claim("ring_amplitude_frequency", "thesis §2.3.6", "at A = 50 mm the optimum frequency is 10 Hz",
           HZ, "efficiency", "argmax", 10.0, at=("motion.amplitude_m", 0.05)),
     Claim("ring_amplitude_frequency", "thesis §2.3.6", "at A = 500 mm the optimum frequency is 1 Hz",
@@ -163,8 +163,8 @@ CLAIMS = [
           "fills)", MU_PP, E, "rises", by=PP_FILLS),
     Claim("pipe_clamp_cavities", "seed 003 §3.4.6", "at each fill, the energy peaks with 4 cavities",
           "container.n_cavities", E, "argmax", 4, by=PP_FILLS,
-          reason="granudamp gives what the seed's own conclusion 3 says instead: the energy rises with the number "
-                 "of cavities"),
+          reason="granudamp's energy is highest with 6 cavities at each fill, as the seed's own conclusion 3 has "
+                 "it (the energy increases with the number of cavities)"),
     Claim("pipe_clamp_excitation", "seed 003 §3.5.1", "the energy dissipated in a given time rises with the frequency "
           "(judged at 2 mm: energy per cycle x f)", HZ, "power_W", "rises", at=("motion.amplitude_m", 0.002)),
     Claim("pipe_clamp_excitation", "seed 003 §3.5.2", "the energy dissipated rises with the amplitude (judged at "
