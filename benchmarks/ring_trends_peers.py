@@ -3,9 +3,11 @@
 Thesis §2.3.5 (Fig. 2.19) finds the ring damper's efficiency highest at a
 sliding friction of 0, and §2.3.4 (Fig. 2.17) finds it almost 0 at a
 restitution of 1 at every frequency.  granudamp's full-size studies
-(``ring_friction``, ``ring_restitution``) give the opposite at μ = 0 (about a
-tenth of the μ = 0.5 value at 5-20 Hz) and only 18 % less at e = 1.  This
-script asks an independent code the same questions on the same case.
+(``ring_friction``, ``ring_restitution``) give the opposite: at μ = 0, 4-8 %
+of the μ = 0.5 value at 5-20 Hz, and at e = 1 only 3-18 % less than at
+e = 0.001 (2-20 Hz).  This script asks an independent code the same questions
+on the same case, and measures the bed's mean speed around the ring's axis
+(at μ = 0 the bed goes round the annulus once a cycle).
 
 RC at 5 Hz and A = 0.1 m (the peers' ``RC_f5``: 0.5 s settling, then
 ``--cycles`` cycles at the peers' dt; the late energy per cycle is the mean

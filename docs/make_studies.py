@@ -152,7 +152,9 @@ CLAIMS = [
           MU_PP, "collision_share", "falls", by=ABOVE_1HZ),
     # seed 003: the pipe clamp ("total energy dissipated" over a run of fixed length)
     Claim("pipe_clamp_fill_rate", "seed 003 §3.4.1", "the energy dissipated peaks at a fill rate of 60 %",
-          FILL, E, "argmax", 0.6),
+          FILL, E, "argmax", 0.6,
+          note="the seed's 100 % (2030 spheres) is 90 % of the 2246 that pour into these cavities (docs/case-file.md):"
+               " here its bed still has room for 216 more"),
     Claim("pipe_clamp_size", "seed 003 §3.4.2", "at each fill, the energy falls as the spheres grow",
           "particles.radius_m", E, "falls", by=("fill_ratio_by_count", None)),
     Claim("pipe_clamp_density", "seed 003 §3.4.3", "at each fill, denser spheres dissipate more",
