@@ -50,6 +50,8 @@ from granudamp.io.atomic import write_text_atomic
 from granudamp.verify.peers import PEER_CASES
 
 HERE = Path(__file__).resolve().parents[1]
+#: The peers' harness (shared/peers beside the checkout).
+PEERS = "/work/shared/peers" if Path("/work/shared/peers").is_dir() else str(HERE.parent / "shared" / "peers")
 # one snapshot per cycle: the distinct x values of the spheres (11 while the lattice's layers hold)
 LATE = ["simulation.warmup_cycles=1", "simulation.counted_cycles=9", "output.snapshots_per_cycle=1"]
 
@@ -179,8 +181,7 @@ def stats(v: list[float]) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--peers", default="/work/shared/peers" if Path("/work/shared/peers").is_dir()
-                    else str(HERE.parent / "shared" / "peers"))
+    ap.add_argument("--peers", default=PEERS, help="the peers' harness folder")
     ap.add_argument("--starts", type=int, default=8, help="moved starts besides the lattice")
     ap.add_argument("--jitter", type=float, default=1e-4, help="how far each sphere is moved, m")
     ap.add_argument("--out", default=str(HERE / "docs" / "data" / "mesh_rc_ensemble.json"))

@@ -30,16 +30,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import tempfile
 from pathlib import Path
 
 import numpy as np
-from mesh_rc_ensemble import liggghts, mean_azimuthal_speed, moved_start, stats
+from mesh_rc_ensemble import PEERS, liggghts, mean_azimuthal_speed, moved_start, stats
 
 from granudamp.case.load import load_case
 from granudamp.engine import simulate
 from granudamp.io.atomic import write_text_atomic
+from granudamp.sim.motion import container_translation
 from granudamp.verify.peers import PEER_CASES
 
 HERE = Path(__file__).resolve().parents[1]
@@ -64,11 +64,9 @@ def granudamp(name: str, start_file: Path, contact: tuple[float, float], cycles:
     case = load_case(name, list(PEER_CASES["RC_f5"][1]) + start + count + sets)
     r = simulate(case)
     w = r.summary["work_per_cycle_J"]
-    m = case.motion          # u = A sin(w t + phi) along the direction: the container's velocity at a snapshot
-    om, phi, d = 2.0 * math.pi * m.frequency_hz, math.radians(m.phase_deg), np.asarray(m.direction, float)
-    d = d / np.linalg.norm(d)
-    speeds = [mean_azimuthal_speed(s.positions_m - s.container_displacement_m - shift,
-                                   s.velocities_m_s - m.amplitude_m * om * math.cos(om * s.time_s + phi) * d)
+    m = case.motion.motion()         # the container's velocity at a snapshot, as the engine moves it
+    speeds = [mean_azimuthal_speed(s.positions_m - s.container_displacement_m - shift, s.velocities_m_s - np.array(
+        container_translation(m.kind, m.params, m.table_t_s, m.table_x_m, m.table_v_m_s, s.time_s)[3:]))
               for s in r.snapshots]
     return {"last4_work_J": sum(w[-4:]) / len(w[-4:]), "work_per_cycle_J": w,
             "loop_wall_s": r.summary.get("loop_wall_s"),
@@ -79,8 +77,7 @@ def granudamp(name: str, start_file: Path, contact: tuple[float, float], cycles:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--peers", default="/work/shared/peers" if Path("/work/shared/peers").is_dir()
-                    else str(HERE.parent / "shared" / "peers"))
+    ap.add_argument("--peers", default=PEERS, help="the peers' harness folder")
     ap.add_argument("--starts", type=int, default=3, help="moved copies of the peers' lattice")
     ap.add_argument("--cycles", type=int, default=12, help="excitation cycles after settling (the last 4 count)")
     ap.add_argument("--jitter", type=float, default=1e-4, help="how far each sphere is moved, m")

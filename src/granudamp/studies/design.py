@@ -37,7 +37,7 @@ from pydantic import ValidationError
 
 from ..case.load import read_case_data, read_toml, validate_case
 from ..core.errors import CaseError
-from .schema import StudySpec, _axis_error
+from .schema import StudySpec, _axis_error, value_key
 
 DERIVED_AXES = ("radius_at_constant_mass", "fill_ratio_by_count")
 AMOUNT_KEYS = ("count", "fill_ratio", "mass_ratio", "fill_rate")
@@ -351,7 +351,7 @@ def _resolve(base_data: dict, base_dir, fixed: dict, params: dict, also: dict) -
             _set(data, k, v)
             for extra in also.get(k, ()):
                 key, own = (extra, None) if isinstance(extra, str) else extra
-                _set(data, key, v if own is None else own[tuple(v) if isinstance(v, list) else v])
+                _set(data, key, v if own is None else own[value_key(v)])
     for k, v in derived:  # after the plain keys, so they see e.g. a changed container
         _apply_derived(data, base_data, base_dir, k, v)
     try:

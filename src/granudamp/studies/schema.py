@@ -109,11 +109,12 @@ class AxisSpec(Strict):
 
     def also_settings(self) -> list[tuple[str, dict | None]]:
         """``(key, value map)`` per further key: ``None`` for the axis's own value, else axis value -> its value."""
-        return [(e, None) if isinstance(e, str) else (e.key, dict(zip(map(_hashable, self.values), e.values)))
+        return [(e, None) if isinstance(e, str) else (e.key, dict(zip(map(value_key, self.values), e.values)))
                 for e in self.also]
 
 
-def _hashable(v):
+def value_key(v):
+    """An axis value as a dict key (a list value, such as a direction, as a tuple)."""
     return tuple(v) if isinstance(v, list) else v
 
 
