@@ -4,7 +4,7 @@
 (``docs/data/studies/<study>/rows/*.parquet``, written by
 ``granudamp sweep <study> --out docs/data/studies/<study>``), judges each seed
 claim of :data:`CLAIMS` against them (agree, differ, or untested where the
-rows are missing or incomplete), and rewrites the text between the
+points it reads are not all stored: a slice of a grid run first is judged), and rewrites the text between the
 ``<!-- studies:scoreboard -->`` and ``<!-- studies:claims -->`` /
 ``<!-- studies:tables -->`` / ``<!-- studies:progress -->`` /
 ``<!-- studies:embedded -->`` markers: the
@@ -301,13 +301,73 @@ def _same(col, value):
     return (col - value).abs() < 1e-12
 
 
-def judge(claim: Claim, df, meta) -> tuple[str, str]:
-    """(verdict, what granudamp gives) for one claim; untested when its points are not all stored ok."""
+def study_design(meta) -> list[dict] | None:
+    """The parameter combinations of a stored study's grid (axis key -> value), or None when unknown.
+
+    Read from the study it names (``source`` in ``study.json``: an embedded name or a
+    TOML path); None when that cannot be loaded, and then a claim is judged only on
+    a complete study.
+    """
+    from granudamp.core.errors import CaseError
+    from granudamp.studies import load_study
+
+    if not meta or not meta.get("source"):
+        return None
+    try:
+        return load_study(meta["source"], quick=bool(meta.get("quick"))).design()
+    except (CaseError, OSError):
+        return None
+
+
+def _reads(claim: Claim, params: dict) -> bool:
+    """Whether a claim's judgement reads the point with these axis values (its at, where and by)."""
+    def near(a, b):
+        return abs(float(a) - float(b)) < 1e-12
+    if claim.at is not None and not near(params[claim.at[0]], claim.at[1]):
+        return False
+    if claim.where is not None:
+        axis, lo, hi = claim.where
+        if not lo - 1e-12 <= params[axis] <= hi + 1e-12:
+            return False
+    if claim.by is not None and claim.by[1] is not None:
+        return any(near(params[claim.by[0]], v) for v in claim.by[1])
+    return True
+
+
+def _missing(claim: Claim, df, meta, grid) -> str | None:
+    """Why the points a claim reads are not all stored (None when they are).
+
+    With the study's ``grid`` known, only the points the claim reads must be there, so a
+    slice run first (``granudamp sweep --only``) is judged; without it, the whole study.
+    """
+    if grid is None:
+        return None if len(df) >= meta["n_points"] else f"{len(df)} of {meta['n_points']} points stored"
+    axes = list(grid[0]) if grid else []
+    if any(a not in df for a in axes) or any(a not in axes for a in
+                                             (claim.at and claim.at[0], claim.where and claim.where[0],
+                                              claim.by and claim.by[0]) if a):
+        return None if len(df) >= meta["n_points"] else f"{len(df)} of {meta['n_points']} points stored"
+    stored = {tuple(round(float(r[a]), 12) for a in axes) for _, r in df[axes].iterrows()}
+    wanted = [p for p in grid if _reads(claim, p)]
+    have = sum(tuple(round(float(p[a]), 12) for a in axes) in stored for p in wanted)
+    if have == len(wanted):
+        return None
+    if len(wanted) == meta["n_points"]:
+        return f"{have} of {len(wanted)} points stored"
+    return f"{have} of the {len(wanted)} points it reads stored ({len(df)} of {meta['n_points']} in the study)"
+
+
+def judge(claim: Claim, df, meta, grid: list[dict] | None = None) -> tuple[str, str]:
+    """(verdict, what granudamp gives) for one claim; untested when the points it reads are not all stored.
+
+    ``grid`` is the study's design (:func:`study_design`); without it every point of the
+    study must be stored.
+    """
     if df is None:
         return "untested", "no full-size rows stored"
-    n_points = meta["n_points"]
-    if len(df) < n_points:
-        return "untested", f"{len(df)} of {n_points} points stored"
+    why = _missing(claim, df, meta, grid)
+    if why:
+        return "untested", why
     sel = df
     for axis in [a for a in (claim.at and claim.at[0], claim.where and claim.where[0], claim.by and claim.by[0]) if a]:
         if axis not in df:
@@ -399,7 +459,8 @@ def claims_section(data: Path) -> tuple[str, str]:
               "|---|---|---|---|---|---|"]
     for c in CLAIMS:
         if c.study not in cache:
-            cache[c.study] = read_study(data / c.study)
+            df, meta = read_study(data / c.study)
+            cache[c.study] = (df, meta, study_design(meta) if df is not None else None)
         verdict, gives = judge(c, *cache[c.study])
         count[verdict] += 1
         reason = "; ".join(t for t in (c.reason if verdict == "differ" else "", c.note) if t)

@@ -73,6 +73,30 @@ def test_make_studies_judges_a_small_stored_study(tmp_path):
     assert f"![{figure}](fig/shaft_radius/{figure}.png)" in text
 
 
+def test_a_claim_is_judged_when_the_points_it_reads_are_stored():
+    """A slice of a grid (``granudamp sweep --only``) is enough for the claims that read only it."""
+    import pandas as pd
+
+    ms = _make_studies()
+    meta = {"source": "ring_radius_constant_mass", "quick": False, "n_points": 36}
+    grid = ms.study_design(meta)
+    assert len(grid) == 36
+    r_axis, hz = "radius_at_constant_mass", "motion.frequency_hz"
+    # 2-20 Hz stored (24 points), 0.5 and 1 Hz not: eta highest at R 10 mm, trough at 12 mm, falling at 2 Hz
+    ys = {0.010: 3.0, 0.012: 1.0, 0.014: 2.0, 0.016: 1.9, 0.018: 1.8, 0.020: 1.7}
+    rows = [{"key": f"k{i}", r_axis: p[r_axis], hz: p[hz], "status": "ok", "efficiency": ys[p[r_axis]]}
+            for i, p in enumerate(grid) if p[hz] >= 2.0]
+    df = pd.DataFrame(rows)
+    claims = [c for c in ms.CLAIMS if c.study == "ring_radius_constant_mass"]
+    assert [ms.judge(c, df, meta, grid)[0] for c in claims] == ["agree", "agree", "agree"]
+    assert ms.judge(claims[0], df, meta)[0] == "untested"            # without the grid: the whole study
+    short = df[~((df[hz] == 20.0) & (df[r_axis] == 0.014))]
+    verdict, text = ms.judge(claims[0], short, meta, grid)
+    assert (verdict, text) == ("untested", "17 of the 18 points it reads stored (23 of 36 in the study)")
+    assert ms.judge(claims[2], short, meta, grid)[0] == "agree"      # 2 Hz is all there
+    assert ms.study_design({"source": "no_such_study", "n_points": 3}) is None
+
+
 def test_claim_kinds_slices_and_ranges():
     import pandas as pd
 

@@ -254,6 +254,39 @@ def test_rows_stored_under_another_key_rule_count_as_their_points(local_table, t
     assert points_left(s, out) == ([], 0.0)
 
 
+def test_only_runs_a_slice_whose_rows_the_whole_study_then_skips(local_table, tmp_path, capsys):
+    """``--only`` runs the named axis values; the rest of the grid runs later, nothing twice."""
+    s, df_all = local_table
+    out = tmp_path / "slice"
+    p = Path(s.source)
+    assert sweep_main(["sweep", str(p), "--out", str(out), "--workers", "0", "--quiet", "--no-plots",
+                       "--no-report", "--only", "motion.frequency_hz=30,40", "--only", "motion.amplitude_m=0.02"]) == 0
+    capsys.readouterr()
+    first = studies.read_results(out)
+    assert sorted(zip(first["motion.frequency_hz"], first["motion.amplitude_m"])) == [(30.0, 0.02), (40.0, 0.02)]
+    assert sweep_main(["sweep", str(p), "--out", str(out), "--dry-run"]) == 0
+    assert "4 of 6 point(s) to run" in capsys.readouterr().out
+    ran = []
+    df = studies.run_study(studies.load_study(p), out, workers=0, on_row=lambda *a: ran.append(a))
+    assert len(ran) == 4 and list(df["key"]) == list(df_all["key"])
+    for col in METRIC_COLS:                      # a slice's rows are the whole study's, bitwise
+        assert list(df[col]) == list(df_all[col]), col
+
+
+@pytest.mark.parametrize("only, message", [
+    ("motion.frequency_hz", "--only: 'motion.frequency_hz' is not KEY=VALUE[,VALUE...]"),
+    ("motion.frequency=30", "--only: motion.frequency is not an axis of tiny (axes: motion.frequency_hz, "
+                            "motion.amplitude_m)"),
+    ("motion.frequency_hz=35", "--only motion.frequency_hz: 35 is not on the axis (values: 20, 30, 40)"),
+])
+def test_only_with_a_bad_selection_is_one_line_and_exit_2(tmp_path, capsys, only, message):
+    p = write_study(tmp_path, GRID)
+    rc = sweep_main(["sweep", str(p), "--out", str(tmp_path / "out"), "--quiet", "--only", only])
+    err = capsys.readouterr().err
+    assert rc == 2 and err == f"granudamp: error: {message}\n"
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_run_that_raises_is_recorded_and_the_rest_complete(tmp_path):
     # 400 spheres of R 20 mm do not fit the ring: those runs raise inside the worker
     axes = """

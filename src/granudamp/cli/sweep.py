@@ -1,7 +1,9 @@
-"""``granudamp sweep STUDY [--out DIR] [--quick] [--workers N] [--scheduler ADDRESS]``: a parameter study.
+"""``granudamp sweep STUDY [--out DIR] [--quick] [--workers N] [--scheduler ADDRESS] [--only KEY=V,...]``.
 
 Runs a study (a TOML path or an embedded study name) into DIR, skipping the
-points already stored there, and writes the figures and ``report.html`` at the end;
+points already stored there (``--only`` runs a slice of the grid first: its
+rows are the whole study's, so a later run without it does the rest), and
+writes the figures and ``report.html`` at the end;
 ``granudamp sweep --list`` lists the embedded studies.  Bad input (unknown
 dotted key, wrong type, empty axis, unreachable scheduler) prints one line
 ``granudamp: error: <key>: <problem>`` and returns 2; Ctrl-C keeps every
@@ -39,6 +41,9 @@ def add_parser(sub) -> None:
     s.add_argument("--no-report", action="store_true", help="skip report.html at the end")
     s.add_argument("--list", action="store_true", help="list the embedded studies")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.add_argument("--only", action="append", default=None, metavar="KEY=V1,V2",
+                   help="run only the points with these values of an axis (repeatable; the rows are the "
+                        "whole study's, so a later run without it does the rest)")
     s.add_argument("--dry-run", action="store_true",
                    help="only estimate: points to run and their CPU time (the planner's, an upper bound)")
 
@@ -74,19 +79,19 @@ def run(args) -> int:
             signal.signal(signal.SIGTERM, old)
 
 
-def dry_run(study, out: Path) -> int:
+def dry_run(study, out: Path, only: dict | None = None) -> int:
     """Print the points still to run and the planner's CPU-time estimate of them (one core each)."""
     from ..studies.design import points_left
 
-    todo, cpu = points_left(study, out)
-    print(f"{study.name}: {len(todo)} of {len(study.points())} point(s) to run, about {cpu / 3600:.3g} CPU hours "
+    todo, cpu = points_left(study, out, only)
+    print(f"{study.name}: {len(todo)} of {len(study.select(only))} point(s) to run, about {cpu / 3600:.3g} CPU hours "
           f"(planner estimate, counting to max_cycles)")
     return 0
 
 
 def _sweep(args) -> int:
     from ..core.errors import CaseError
-    from ..studies import StudyError, check_results_folder, load_study, run_study, study_meta
+    from ..studies import StudyError, check_results_folder, load_study, parse_only, run_study, study_meta
 
     if args.list:
         return list_studies()
@@ -102,11 +107,12 @@ def _sweep(args) -> int:
         return fail(str(exc))
     out = args.out or Path("studies") / study.name
     try:
+        only = parse_only(study, args.only)
         check_results_folder(out, study_meta(study))
     except StudyError as exc:
         return fail(str(exc))
     if args.dry_run:
-        return dry_run(study, out)
+        return dry_run(study, out, only)
     client = None
     if args.scheduler:
         from ..studies import scheduler_client
@@ -146,7 +152,7 @@ def _sweep(args) -> int:
 
                 df = run_study(study, out, workers=args.workers, client=client,
                                retry_failed=args.retry_failed, keep_series=args.keep_series,
-                               on_row=row, on_start=start)
+                               on_row=row, on_start=start, only=only)
         else:
             def start(n, skipped):
                 log(f"granudamp: {study.name}: {n} run(s) to do, {skipped} already in {out}")
@@ -159,7 +165,7 @@ def _sweep(args) -> int:
 
             df = run_study(study, out, workers=args.workers, client=client,
                            retry_failed=args.retry_failed, keep_series=args.keep_series,
-                           on_row=row, on_start=start)
+                           on_row=row, on_start=start, only=only)
     finally:
         if client is not None:
             client.close()

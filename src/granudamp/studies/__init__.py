@@ -28,10 +28,20 @@ module            holds
 ================  ==========================================================
 """
 
-from .design import DERIVED_AXES, Study, StudyError, case_key, design, embedded_studies, load_study, resolve_point
+from .design import (
+    DERIVED_AXES,
+    Study,
+    StudyError,
+    case_key,
+    design,
+    embedded_studies,
+    load_study,
+    parse_only,
+    resolve_point,
+)
 from .runner import check_results_folder, run_point, run_study, scheduler_client, study_meta
 from .table import ROWS_DIR, TABLE, consolidate, read_results, read_rows, write_row
 
 __all__ = ["DERIVED_AXES", "ROWS_DIR", "TABLE", "Study", "StudyError", "case_key", "check_results_folder",
-           "consolidate", "design", "embedded_studies", "load_study", "read_results", "read_rows",
+           "consolidate", "design", "embedded_studies", "load_study", "parse_only", "read_results", "read_rows",
            "resolve_point", "run_point", "run_study", "scheduler_client", "study_meta", "write_row"]

@@ -101,6 +101,22 @@ class Study:
             self._points = out
         return self._points
 
+    def select(self, only: dict[str, list] | None = None) -> list[dict]:
+        """The points whose axis values are among ``only``'s, all of them when it is empty.
+
+        Parameters
+        ----------
+        only : dict, optional
+            Axis key -> the values to keep (as :func:`parse_only` returns); a
+            point is kept when each of its keys' values is one of them.  The
+            points keep their index and key, so their rows are the same as in
+            the whole study's run and a later run of the whole study skips them.
+        """
+        if not only:
+            return self.points()
+        return [p for p in self.points()
+                if all(any(_same_value(p["params"].get(k), v) for v in vals) for k, vals in only.items())]
+
     def _repr_html_(self) -> str:
         """The study as an HTML table (Jupyter): its axes and their values, the fixed settings, the points."""
         from html import escape
@@ -121,8 +137,68 @@ class Study:
         return f"<table><tbody>{body}</tbody></table>"
 
 
-def points_left(study: Study, out: str | Path) -> tuple[list[dict], float]:
+def _same_value(a, b) -> bool:
+    """Whether two axis values are the same (numbers to 1e-9 relative, anything else equal)."""
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=0.0)
+    return a == b
+
+
+def parse_only(study: Study, texts: list[str] | None) -> dict[str, list]:
+    """``KEY=V1,V2`` selections (``granudamp sweep --only``) checked against the study's axes.
+
+    Parameters
+    ----------
+    study : Study
+    texts : list of str
+        Each ``KEY=V1[,V2...]``: an axis key of the study and some of its values.
+
+    Returns
+    -------
+    dict
+        Axis key -> the axis's own values that were named.
+
+    Raises
+    ------
+    StudyError
+        Not ``KEY=VALUES``, a key that is not an axis, a value not on the axis,
+        or a selection that leaves no point.
+    """
+    only: dict[str, list] = {}
+    if not texts:
+        return only
+    values: dict[str, list] = {}
+    for p in study.points():
+        for k, v in p["params"].items():
+            if not any(_same_value(v, w) for w in values.setdefault(k, [])):
+                values[k].append(v)
+    show = lambda vals: ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in vals)
+    for text in texts:
+        key, sep, rest = text.partition("=")
+        key = key.strip()
+        if not sep or not key or not rest.strip():
+            raise StudyError(f"--only: {text!r} is not KEY=VALUE[,VALUE...]")
+        if key not in values:
+            raise StudyError(f"--only: {key} is not an axis of {study.name} (axes: {', '.join(study.axis_keys)})")
+        for item in rest.split(","):
+            item = item.strip()
+            try:
+                wanted: Any = float(item)
+            except ValueError:
+                wanted = item
+            match = [v for v in values[key] if _same_value(v, wanted) or str(v) == item]
+            if not match:
+                raise StudyError(f"--only {key}: {item} is not on the axis (values: {show(values[key])})")
+            only.setdefault(key, []).extend(m for m in match if m not in only.get(key, []))
+    if not study.select(only):
+        raise StudyError(f"--only: no point of {study.name} has all of {'; '.join(texts)}")
+    return only
+
+
+def points_left(study: Study, out: str | Path, only: dict[str, list] | None = None) -> tuple[list[dict], float]:
     """The points of ``study`` with no stored row under ``out``, and the planner's estimate of their cost.
+
+    ``only`` restricts them as :meth:`Study.select` does.
 
     Returns
     -------
@@ -139,7 +215,7 @@ def points_left(study: Study, out: str | Path) -> tuple[list[dict], float]:
 
     rows = read_rows(out) if Path(out).is_dir() else None
     done = stored_keys(rows)
-    todo = [p for p in study.points() if p["key"] not in done]
+    todo = [p for p in study.select(only) if p["key"] not in done]
     cpu = 0.0
     for p in todo:
         data = {k: v for k, v in p["case"].items() if k != "base_dir"}

@@ -121,7 +121,8 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
               client=None, connect_timeout_s: float = 5.0, retry_failed: bool = False, keep_series: bool = False,
               on_row: Callable[[dict, int, int, int], None] | None = None,
               on_start: Callable[[int, int], None] | None = None,
-              on_bad_row: Callable[[Path, str], None] | None = None) -> Any:
+              on_bad_row: Callable[[Path, str], None] | None = None,
+              only: dict[str, list] | None = None) -> Any:
     """Run the points of a study not yet stored in ``out`` and return the table.
 
     Parameters
@@ -150,6 +151,9 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
     on_bad_row : callable, optional
         ``on_bad_row(path, message)`` for a stored row file that cannot be
         read (default: a warning); its point runs again.
+    only : dict, optional
+        Run only these axis values (:meth:`Study.select`); the rows are those of
+        the whole study, so a later run without ``only`` does the rest.
 
     Returns
     -------
@@ -168,7 +172,7 @@ def run_study(study: Study, out: Path, workers: int | None = None, scheduler: st
     if len(existing):
         ok = existing if retry_failed is False else existing[existing["status"] == "ok"]
         finished = stored_keys(ok)
-    points = study.points()
+    points = study.select(only)
     todo, seen = [], set()
     for p in points:
         if p["key"] in finished or p["key"] in seen:

@@ -20,7 +20,9 @@ from .convergence import Z, judge, step_stats
 
 QUICK_DAMPERS = {
     # label: (embedded case, overrides, seeds, refinements), each run in seconds
-    "FT (A 0.1 m, 1 Hz)": ("floor_tile", ["simulation.warmup_cycles=1", "simulation.counted_cycles=2"],
+    # FT counts its first two cycles from the settled grid (no warm-up): at 1 Hz and dt 2.2 us each
+    # cycle is 4.6e5 steps, the longest job of the quick suite, and the check is on dt, not on steadiness
+    "FT (A 0.1 m, 1 Hz)": ("floor_tile", ["simulation.warmup_cycles=0", "simulation.counted_cycles=2"],
                            (1,), (1, 2)),
     "RC (20 Hz)": ("ring_cable", ["motion.frequency_hz=20", "simulation.warmup_cycles=2",
                                   "simulation.counted_cycles=4", "filling.settle_min_s=0.1",
