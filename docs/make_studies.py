@@ -160,7 +160,9 @@ CLAIMS = [
     Claim("pipe_clamp_density", "seed 003 §3.4.3", "at each fill, denser spheres dissipate more",
           "particles.material.density_kg_m3", E, "rises", by=PP_FILLS),
     Claim("pipe_clamp_restitution", "seed 003 §3.4.4", "at each fill, the energy falls as the restitution rises",
-          E_PP, E, "falls", by=PP_FILLS),
+          E_PP, E, "falls", by=PP_FILLS,
+          reason="the collisions' share of the dissipation (collision_share in the table) falls as the restitution "
+                 "rises, at each fill, and friction takes over the difference: the total hardly changes"),
     Claim("pipe_clamp_friction", "seed 003 §3.4.5", "the energy rises with friction (judged at each of the study's "
           "fills)", MU_PP, E, "rises", by=PP_FILLS),
     Claim("pipe_clamp_cavities", "seed 003 §3.4.6", "at each fill, the energy peaks with 4 cavities",
