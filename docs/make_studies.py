@@ -506,22 +506,58 @@ def tables_section(data: Path, figures: Path | None, page_dir: Path = ROOT, draw
     return "\n".join(out).rstrip()
 
 
+def _stored_pace(study, folder: Path) -> float | None:
+    """Measured wall time over the planner's estimate, summed over a study's stored ok points (None if none)."""
+    from granudamp.case.load import validate_case
+    from granudamp.case.plan import plan
+    from granudamp.studies.design import row_keys
+
+    df, _ = read_study(folder)
+    if df is None or "wall_s" not in df:
+        return None
+    ok = df[df["status"] == "ok"]
+    walls = {}
+    for _, r in ok.iterrows():
+        for k in row_keys(r["key"], r.get("case_json")):
+            walls[k] = float(r["wall_s"])
+    planned = measured = 0.0
+    for p in study.points():
+        if p["key"] in walls:
+            data = {k: v for k, v in p["case"].items() if k != "base_dir"}
+            planned += plan(validate_case(data, p["case"].get("base_dir", "."))).wall_s
+            measured += walls[p["key"]]
+    return measured / planned if planned > 0 else None
+
+
 def progress_section(data: Path) -> str:
-    """Every embedded study: points in its full grid, stored, left, and the planner's CPU hours for the rest."""
+    """Every embedded study: points in its full grid, stored, left, and the CPU hours for the rest.
+
+    Two estimates: the planner's (an upper bound: it counts every point to ``max_cycles``
+    and leaves out pouring), and the planner's scaled by the pace of the study's stored
+    points (their measured wall time over their planner estimate; it carries over as far
+    as the points left are like the stored ones).
+    """
     from granudamp.studies.design import embedded_studies, load_study, points_left
 
-    out = ["| study | seed | points (full grid) | stored | left | CPU hours left (planner) |",
-           "|---|---|---|---|---|---|"]
-    total_left, total_cpu = 0, 0.0
+    out = ["| study | seed | points (full grid) | stored | left | CPU hours left (planner) "
+           "| at the stored points' pace |", "|---|---|---|---|---|---|---|"]
+    total_left, total_cpu, total_paced = 0, 0.0, 0.0
     for name in sorted(embedded_studies()):
         study = load_study(name)
         n = len(study.points())
         todo, cpu = points_left(study, data / name)
         total_left += len(todo)
         total_cpu += cpu
+        if not todo:
+            out.append(f"| `{name}` | {study.spec.reference} | {n} | {n} | 0 | – | – |")
+            continue
+        pace = _stored_pace(study, data / name)
+        total_paced += cpu * (pace if pace is not None else 1.0)
+        paced = f"{cpu * pace / 3600:.2g} (x{pace:.2g})" if pace is not None else "– (none stored)"
         out.append(f"| `{name}` | {study.spec.reference} | {n} | {n - len(todo)} | {len(todo)} "
-                   f"| {cpu / 3600:.2g} |" if todo else f"| `{name}` | {study.spec.reference} | {n} | {n} | 0 | – |")
-    out.append(f"| **all** | | | | **{total_left}** | **{total_cpu / 3600:.3g}** |")
+                   f"| {cpu / 3600:.2g} | {paced} |")
+    out.append(f"| **all** | | | | **{total_left}** | **{total_cpu / 3600:.3g}** | **{total_paced / 3600:.3g}** "
+               "(the planner's where none is stored) |")
     return "\n".join(out)
 
 

@@ -4,6 +4,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -95,6 +97,30 @@ def test_a_claim_is_judged_when_the_points_it_reads_are_stored():
     assert (verdict, text) == ("untested", "17 of the 18 points it reads stored (23 of 36 in the study)")
     assert ms.judge(claims[2], short, meta, grid)[0] == "agree"      # 2 Hz is all there
     assert ms.study_design({"source": "no_such_study", "n_points": 3}) is None
+
+
+def test_progress_scales_the_planner_by_the_pace_of_the_stored_points(tmp_path):
+    import json
+
+    from granudamp.studies import load_study
+    from granudamp.studies.design import points_left
+    from granudamp.studies.table import write_row
+
+    ms = _make_studies()
+    study = load_study("shaft_amplitude")
+    first = study.points()[0]
+    axis = "motion.amplitude_m"
+    _, planned = points_left(study, tmp_path / "none", only={axis: [first["params"][axis]]})
+    folder = tmp_path / "shaft_amplitude"
+    folder.mkdir()
+    (folder / "study.json").write_text(json.dumps({"study": "shaft_amplitude", "n_points": 5}))
+    write_row(folder, {"key": first["key"], "index": 0, "status": "ok", axis: first["params"][axis],
+                       "wall_s": planned / 4})
+    assert ms._stored_pace(study, folder) == pytest.approx(0.25)
+    todo, left = points_left(study, folder)
+    line = next(x for x in ms.progress_section(tmp_path).splitlines() if x.startswith("| `shaft_amplitude`"))
+    assert line.endswith(f"| 5 | 1 | 4 | {left / 3600:.2g} | {left / 4 / 3600:.2g} (x0.25) |")
+    assert ms._stored_pace(load_study("shaft_radius"), tmp_path / "shaft_radius") is None
 
 
 def test_claim_kinds_slices_and_ranges():
