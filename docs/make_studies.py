@@ -342,13 +342,11 @@ def _missing(claim: Claim, df, meta, grid) -> str | None:
     With the study's ``grid`` known, only the points the claim reads must be there, so a
     slice run first (``granudamp sweep --only``) is judged; without it, the whole study.
     """
-    if grid is None:
-        return None if len(df) >= meta["n_points"] else f"{len(df)} of {meta['n_points']} points stored"
+    whole = None if len(df) >= meta["n_points"] else f"{len(df)} of {meta['n_points']} points stored"
     axes = list(grid[0]) if grid else []
-    if any(a not in df for a in axes) or any(a not in axes for a in
-                                             (claim.at and claim.at[0], claim.where and claim.where[0],
-                                              claim.by and claim.by[0]) if a):
-        return None if len(df) >= meta["n_points"] else f"{len(df)} of {meta['n_points']} points stored"
+    sliced = [a for a in (claim.at and claim.at[0], claim.where and claim.where[0], claim.by and claim.by[0]) if a]
+    if not axes or any(a not in df for a in axes) or any(a not in axes for a in sliced):
+        return whole
     stored = {tuple(round(float(r[a]), 12) for a in axes) for _, r in df[axes].iterrows()}
     wanted = [p for p in grid if _reads(claim, p)]
     have = sum(tuple(round(float(p[a]), 12) for a in axes) in stored for p in wanted)

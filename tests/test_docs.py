@@ -117,7 +117,7 @@ def test_progress_scales_the_planner_by_the_pace_of_the_stored_points(tmp_path):
     write_row(folder, {"key": first["key"], "index": 0, "status": "ok", axis: first["params"][axis],
                        "wall_s": planned / 4})
     assert ms._stored_pace(study, folder) == pytest.approx(0.25)
-    todo, left = points_left(study, folder)
+    _, left = points_left(study, folder)
     line = next(x for x in ms.progress_section(tmp_path).splitlines() if x.startswith("| `shaft_amplitude`"))
     assert line.endswith(f"| 5 | 1 | 4 | {left / 3600:.2g} | {left / 4 / 3600:.2g} (x0.25) |")
     assert ms._stored_pace(load_study("shaft_radius"), tmp_path / "shaft_radius") is None

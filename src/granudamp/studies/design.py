@@ -172,7 +172,9 @@ def parse_only(study: Study, texts: list[str] | None) -> dict[str, list]:
         for k, v in p["params"].items():
             if not any(_same_value(v, w) for w in values.setdefault(k, [])):
                 values[k].append(v)
-    show = lambda vals: ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in vals)
+    def show(vals):
+        return ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in vals)
+
     for text in texts:
         key, sep, rest = text.partition("=")
         key = key.strip()
@@ -189,7 +191,8 @@ def parse_only(study: Study, texts: list[str] | None) -> dict[str, list]:
             match = [v for v in values[key] if _same_value(v, wanted) or str(v) == item]
             if not match:
                 raise StudyError(f"--only {key}: {item} is not on the axis (values: {show(values[key])})")
-            only.setdefault(key, []).extend(m for m in match if m not in only.get(key, []))
+            kept = only.setdefault(key, [])
+            kept += [m for m in match if m not in kept]
     if not study.select(only):
         raise StudyError(f"--only: no point of {study.name} has all of {'; '.join(texts)}")
     return only
