@@ -22,6 +22,7 @@ CAVITIES = [
     ("SH shaft cylinder, R 5 mm", "SH", []),
     ("SH shaft cylinder L 25 mm, R 5 mm", "SH", ["container.length_m=0.025"]),
     ("AP clamp, 3 mm spheres", "AP", ["particles.radius_m=0.0015"]),
+    ("AP clamp, 2 mm spheres", "AP", ["particles.radius_m=0.001"]),
     ("PP clamp, 2 mm spheres", "PP", []),
 ]
 AMOUNT = ["filling.count=", "filling.fill_ratio=", "filling.mass_ratio=", "filling.system_mass_kg=",
