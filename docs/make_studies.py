@@ -4,8 +4,8 @@
 (``docs/data/studies/<study>/rows/*.parquet``, written by
 ``granudamp sweep <study> --out docs/data/studies/<study>``), judges each seed
 claim of :data:`CLAIMS` against them (agree, differ, or untested where the
-points it reads are not all stored: a slice of a grid run first is judged), and rewrites the text between the
-``<!-- studies:scoreboard -->`` and ``<!-- studies:claims -->`` /
+points it reads are not all stored: a slice of a grid run first is judged),
+and rewrites the text between the ``<!-- studies:scoreboard -->`` and ``<!-- studies:claims -->`` /
 ``<!-- studies:tables -->`` / ``<!-- studies:progress -->`` /
 ``<!-- studies:embedded -->`` markers: the
 scoreboard, one line per claim (what the seed shows, what granudamp gives,
@@ -74,6 +74,11 @@ class Claim:
     by: tuple | None = None
     reason: str = ""             # why they differ, where known
     note: str = ""               # what else the rows show, whatever the verdict
+
+    @property
+    def sliced_axes(self) -> list[str]:
+        """The axes its ``at``, ``where`` and ``by`` slice on."""
+        return [s[0] for s in (self.at, self.where, self.by) if s]
 
 
 HZ = "motion.frequency_hz"
@@ -344,8 +349,7 @@ def _missing(claim: Claim, df, meta, grid) -> str | None:
     """
     whole = None if len(df) >= meta["n_points"] else f"{len(df)} of {meta['n_points']} points stored"
     axes = list(grid[0]) if grid else []
-    sliced = [a for a in (claim.at and claim.at[0], claim.where and claim.where[0], claim.by and claim.by[0]) if a]
-    if not axes or any(a not in df for a in axes) or any(a not in axes for a in sliced):
+    if not axes or any(a not in df for a in axes) or any(a not in axes for a in claim.sliced_axes):
         return whole
     stored = {tuple(round(float(r[a]), 12) for a in axes) for _, r in df[axes].iterrows()}
     wanted = [p for p in grid if _reads(claim, p)]
@@ -369,7 +373,7 @@ def judge(claim: Claim, df, meta, grid: list[dict] | None = None) -> tuple[str, 
     if why:
         return "untested", why
     sel = df
-    for axis in [a for a in (claim.at and claim.at[0], claim.where and claim.where[0], claim.by and claim.by[0]) if a]:
+    for axis in claim.sliced_axes:
         if axis not in df:
             return "untested", f"no axis {axis}"
     if claim.at is not None:
@@ -506,9 +510,7 @@ def tables_section(data: Path, figures: Path | None, page_dir: Path = ROOT, draw
 
 def _stored_pace(study, folder: Path) -> float | None:
     """Measured wall time over the planner's estimate, summed over a study's stored ok points (None if none)."""
-    from granudamp.case.load import validate_case
-    from granudamp.case.plan import plan
-    from granudamp.studies.design import row_keys
+    from granudamp.studies.design import point_cpu_s, row_keys
 
     df, _ = read_study(folder)
     if df is None or "wall_s" not in df:
@@ -521,8 +523,7 @@ def _stored_pace(study, folder: Path) -> float | None:
     planned = measured = 0.0
     for p in study.points():
         if p["key"] in walls:
-            data = {k: v for k, v in p["case"].items() if k != "base_dir"}
-            planned += plan(validate_case(data, p["case"].get("base_dir", "."))).wall_s
+            planned += point_cpu_s(p)
             measured += walls[p["key"]]
     return measured / planned if planned > 0 else None
 

@@ -172,6 +172,7 @@ def parse_only(study: Study, texts: list[str] | None) -> dict[str, list]:
         for k, v in p["params"].items():
             if not any(_same_value(v, w) for w in values.setdefault(k, [])):
                 values[k].append(v)
+
     def show(vals):
         return ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in vals)
 
@@ -213,17 +214,20 @@ def points_left(study: Study, out: str | Path, only: dict[str, list] | None = No
         at its fixed particle-steps rate, counting to ``max_cycles``; a poured
         filling's pour is left out), the same on every machine.
     """
-    from ..case.plan import plan
     from .table import read_rows
 
     rows = read_rows(out) if Path(out).is_dir() else None
     done = stored_keys(rows)
     todo = [p for p in study.select(only) if p["key"] not in done]
-    cpu = 0.0
-    for p in todo:
-        data = {k: v for k, v in p["case"].items() if k != "base_dir"}
-        cpu += plan(validate_case(data, p["case"].get("base_dir", "."))).wall_s
-    return todo, cpu
+    return todo, float(sum(point_cpu_s(p) for p in todo))
+
+
+def point_cpu_s(point: dict) -> float:
+    """The planner's wall time of one point (as :meth:`Study.points` gives it) on one core, s."""
+    from ..case.plan import plan
+
+    data = {k: v for k, v in point["case"].items() if k != "base_dir"}
+    return plan(validate_case(data, point["case"].get("base_dir", "."))).wall_s
 
 
 def embedded_studies() -> dict[str, Path]:
