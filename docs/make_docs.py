@@ -458,6 +458,32 @@ def table_soften() -> str:
     return "\n".join(out)
 
 
+def table_harmonic_check() -> str:
+    """The harmonic balance on the map against two-way coupled DEM, from docs/data/harmonic_check/check.json."""
+    f = DATA / "harmonic_check" / "check.json"
+    if not f.is_file():
+        return "No check stored yet (`python3 benchmarks/harmonic_check.py run CHECK`)."
+    d = json.loads(f.read_text())
+    out = ["`python3 benchmarks/harmonic_check.py run CHECK` runs each check's maps and its coupled stepped sine and "
+           "stores them in docs/data/harmonic_check/<check>/; `compare` gives check.json from them. DEM: the "
+           "steady attachment amplitude of the two-way coupled run (its last quarter), mean ± SE over the seeds, "
+           "at the frequency where it is largest; predicted: the harmonic balance on the map at that frequency "
+           "(the branch further from the DEM where there are two). Largest error: over every frequency of the "
+           "stepped sine.", "",
+           "| check | damper | load | DEM peak (Hz) | DEM amplitude (m) ± SE | predicted (m) | error | 2 SE / mean | "
+           "predicted peak (Hz, m) | largest error | largest drift |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in d["checks"]:
+        unit = "N" if r["load_kind"] != "base_harmonic" else "m/s² (base)"
+        damper = f"`{r['mass_key']}` {r['mass']:g} ({1000 * r['particle_mass_kg']:.3g} g)"
+        peak = next(p for p in r["points"] if p["frequency_hz"] == r["dem_peak_hz"])
+        out.append(f"| `{r['check']}` | {damper} | {r['load']:g} {unit} | {r['dem_peak_hz']:g} | "
+                   f"{_pm(r['dem_peak_m'], r['dem_peak_se_m'])} | {r['predicted_at_dem_peak_m']:.4g} | "
+                   f"{100 * r['peak_error']:+.1f} % | {200 * peak['dem_se_m'] / peak['dem_m']:.1f} % | "
+                   f"{r['predicted_peak_hz']:.4g}, {r['predicted_peak_m']:.4g} | {100 * r['max_abs_error']:.1f} % | "
+                   f"{100 * max(p['max_drift'] for p in r['points']):.1f} % |")
+    return "\n".join(out)
+
+
 def table_bench_threads() -> str:
     """Scaling with the bed size, 1 and 2 threads, LIGGGHTS on 1 and 2 processes, from docs/data/bench_threads.json."""
     d = json.loads((DATA / "bench_threads.json").read_text())
@@ -585,6 +611,7 @@ TABLES = {"bench_speed": table_bench_speed, "reproducibility": table_reproducibi
           "ring_trends_peers": table_ring_trends_peers, "summary_keys": table_summary_keys,
           "summary_coupled_keys": table_summary_coupled_keys, "row_keys": table_row_keys,
           "spm_row_keys": table_spm_row_keys, "soften": table_soften,
+          "harmonic_check": table_harmonic_check,
           **_folder_tables("optimize_cable"), **_folder_tables("optimize_cable_mass")}
 MARK = re.compile(r"(<!-- table:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 

@@ -23,14 +23,22 @@ from __future__ import annotations
 import argparse
 import contextlib
 import json
+import math
 import os
 import re
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent
 DATA = ROOT / "data" / "studies"
+#: LIGGGHTS's rows at the decisive points of the claims that differ (benchmarks/peer_claims.py), one folder per study
+PEER_DATA = ROOT / "data" / "peer_studies"
+#: the verdicts, in the order the scoreboard counts them
+VERDICTS = ("agree", "differ: both codes", "differ: granudamp alone", "differ: exact argument",
+            "differ: RMS reading only", "seed inconsistent", "differ: no second code yet", "untested")
 PAGE = ROOT / "studies.md"
 FIGURES = ROOT / "figures" / "studies"
 
@@ -74,6 +82,10 @@ class Claim:
     by: tuple | None = None
     reason: str = ""             # why they differ, where known
     note: str = ""               # what else the rows show, whatever the verdict
+    #: where no second code can run it (the coupled cable): the seed's claim read on a measure an exact balance
+    #: backs, (metric, kind, value): the particles' energy per cycle (the ledger closes to 1e-5), or the cable's motion
+    reading: tuple = ()
+    inconsistent: str = ""       # where the seed contradicts itself: the passage that says otherwise
 
     @property
     def sliced_axes(self) -> list[str]:
@@ -100,8 +112,9 @@ CLAIMS = [
                  "100 mm on η falls, 0.84 to 0.28"),
     Claim("ring_amplitude_frequency", "[thesis] §2.3.1", "at 0.5 Hz η is almost 0 at every amplitude (§2.3.6 says it "
           "rises, as at 1 Hz; judged: below 0.01)", "motion.amplitude_m", "efficiency", "below", 0.01, at=(HZ, 0.5)),
-    Claim("ring_amplitude_frequency", "[thesis] §2.3.1, §2.3.6", "at 1 Hz η rises with the amplitude",
-          "motion.amplitude_m", "efficiency", "rises", at=(HZ, 1.0)),
+    Claim("ring_amplitude_frequency", "[thesis] §2.3.1, §2.3.6", "at 1 Hz η rises with the amplitude (judged up to "
+          "the 400 mm where the same section puts its peak, the next line)",
+          "motion.amplitude_m", "efficiency", "rises", at=(HZ, 1.0), where=("motion.amplitude_m", 0.05, 0.4)),
     Claim("ring_amplitude_frequency", "[thesis] §2.3.1", "at 1 Hz η peaks at A = 400 mm", "motion.amplitude_m",
           "efficiency", "argmax", 0.4, at=(HZ, 1.0)),
     Claim("ring_amplitude_frequency", "[thesis] §2.3.1", "collisions take 60-90 % of the dissipation (Fig. 2.10; "
@@ -173,7 +186,7 @@ CLAIMS = [
           "fills)", MU_PP, E, "rises", by=PP_FILLS),
     Claim("pipe_clamp_cavities", "[seed003] §3.4.6", "at each fill, the energy peaks with 4 cavities",
           "container.n_cavities", E, "argmax", 4, by=PP_FILLS,
-          reason="granudamp's energy is highest with 6 cavities at each fill, as the seed's own conclusion 3 has "
+          inconsistent="granudamp's energy is highest with 6 cavities at each fill, as the seed's own conclusion 3 has "
                  "it (the energy increases with the number of cavities)"),
     Claim("pipe_clamp_excitation", "[seed003] §3.5.1", "the energy dissipated in a given time rises with the frequency "
           "(judged at 2 mm: energy per cycle x f)", HZ, "power_W", "rises", at=("motion.amplitude_m", 0.002)),
@@ -209,13 +222,13 @@ CLAIMS = [
           tol=0.02, where=(HZ, 3.0, 8.0)),
     Claim("shaft_length", "[seed004] Table 4", "the damping first increases and then decreases with the cavity length",
           "container.length_m", E, "peak_inside",
-          reason="the seed's own text on its Fig. 18 says the TEC rises with the length and levels off, as here "
+          inconsistent="the seed's own text on its Fig. 18 says the TEC rises with the length and levels off, as here "
                  "(0.151, 0.147, 0.156 J from 55 to 75 mm)"),
     # [seed001]: the cable with the ring damper at midspan (normalized response: RMS with / without damper)
     Claim("cable_fill_ratio", "[seed001] Fig. 7(a)", "the response is lowest at a fill ratio of 0.294-0.441 (80-120 "
           "spheres)", "filling.count", "normalized_response", "argmin", (80, 120)),
     Claim("cable_restitution", "[seed001] Fig. 7(c)", "the response is lowest (best damping) at a restitution of about "
-          "0.8", E_PP, "normalized_response", "argmin", 0.8,
+          "0.8", E_PP, "normalized_response", "argmin", 0.8, reading=(E, "argmax", 0.8),
           reason="the restitution changes the impact spikes the RMS acceleration counts more than the cable's "
                  "motion: see the two lines below"),
     Claim("cable_restitution", "[seed001] Fig. 7(c)", "the same, read by the midspan displacement (not the seed's "
@@ -227,27 +240,32 @@ CLAIMS = [
           note="μ 0 dissipates the least (energy per cycle in the table below) and is the worst by the two "
                "readings below: its RMS acceleration is the lowest because it makes fewer impact spikes"),
     Claim("cable_friction", "[seed001] Fig. 7(d)", "the same, read by the midspan displacement (not the seed's "
-          "reading)", MU_PP, "displacement_normalized_response", "argmin", 0.0),
+          "reading)", MU_PP, "displacement_normalized_response", "argmin", 0.0, reading=(E, "argmax", 0.0)),
     Claim("cable_friction", "[seed001] Fig. 7(d)", "the same, read by the low-pass acceleration (not the seed's "
-          "reading)", MU_PP, "lowpass_normalized_response", "argmin", 0.0),
+          "reading)", MU_PP, "lowpass_normalized_response", "argmin", 0.0, reading=(E, "argmax", 0.0)),
     Claim("cable_friction", "[seed001] Fig. 7(d)", "from friction 0 to 1 the response lies between 0.68 and 0.84",
           MU_PP, "normalized_response", "within", (0.68, 0.84),
+          reading=("displacement_normalized_response", "within", (0.68, 0.84)),
           reason="only μ 0.2 is outside, by its high-frequency part: its low-pass response is the best of the five"),
     Claim("cable_radius_ratio", "[seed001] Fig. 7(b)", "smaller spheres at the same fill damp more: 0.70, 0.71, 0.73 "
           "at λ 0.727, 0.818, 0.909 (R 16-20 mm)", R_MASS, "normalized_response", "rises", tol=0.02,
           where=(R_MASS, 0.016, 0.02)),
     Claim("cable_radius_ratio", "[seed001] Fig. 7(b)", "the response is worst at λ 0.545-0.636 (R 12-14 mm), where "
-          "the spheres clog", R_MASS, "normalized_response", "argmax", (0.012, 0.014)),
+          "the spheres clog", R_MASS, "normalized_response", "argmax", (0.012, 0.014),
+          reading=(E, "argmin", (0.012, 0.014))),
     Claim("cable_amplitude", "[seed001] Fig. 5(b)", "the normalized response hardly changes from 50 to 500 mm",
           "load.amplitude", "normalized_response", "flat", tol=0.15),
     Claim("cable_frequency", "[seed001] Fig. 5(a)", "the response falls as the frequency rises",
-          "load.frequency_hz", "normalized_response", "falls"),
+          "load.frequency_hz", "normalized_response", "falls",
+          reading=("displacement_normalized_response", "falls", None),
+          reason="the response peaks at 12 Hz, 0.2 Hz from the 7th mode of the cable with the container (12.21 Hz, "
+                 "`Structure.natural_frequencies_hz`)"),
     Claim("cable_frequency", "[thesis] §2.4.2", "at 20 Hz the normalized response reaches 0.725 (judged: within 10 %)",
           "load.frequency_hz", "normalized_response", "near", 0.725, at=("load.frequency_hz", 20.0)),
     Claim("cable_frequency", "[seed001] conclusion 1", "the damper halves the response (RMS acceleration); "
           "judged at 20 Hz, 100 mm: below 0.55", "load.frequency_hz", "normalized_response", "below", 0.55,
           at=("load.frequency_hz", 20.0),
-          reason="the seed's own Fig. 7(b) gives 0.73 and the thesis 0.725 for this same configuration"),
+          inconsistent="the seed's own Fig. 7(b) gives 0.73 and the thesis 0.725 for this same configuration"),
     Claim("cable_time_1hz", "[seed001] Fig. 4", "at 1 Hz the response falls below 0.7 after 1 s (0.40 at 4.2 s); "
           "whole run here, both tensions", "structure.tension_n", "normalized_response", "below", 0.7,
           reason="at 1 Hz the midspan accelerates at about 1 g: the spheres barely lift off (docs/coupling.md)"),
@@ -362,6 +380,16 @@ def _missing(claim: Claim, df, meta, grid) -> str | None:
     return f"{have} of the {len(wanted)} points it reads stored ({len(df)} of {meta['n_points']} in the study)"
 
 
+def _select(claim: Claim, df):
+    """The rows of ``df`` on the claim's slice (``at``) and range (``where``)."""
+    if claim.at is not None:
+        df = df[_same(df[claim.at[0]], claim.at[1])]
+    if claim.where is not None:
+        axis, lo, hi = claim.where
+        df = df[(df[axis] >= lo - 1e-12) & (df[axis] <= hi + 1e-12)]
+    return df
+
+
 def judge(claim: Claim, df, meta, grid: list[dict] | None = None) -> tuple[str, str]:
     """(verdict, what granudamp gives) for one claim; untested when the points it reads are not all stored.
 
@@ -373,15 +401,10 @@ def judge(claim: Claim, df, meta, grid: list[dict] | None = None) -> tuple[str, 
     why = _missing(claim, df, meta, grid)
     if why:
         return "untested", why
-    sel = df
     for axis in claim.sliced_axes:
         if axis not in df:
             return "untested", f"no axis {axis}"
-    if claim.at is not None:
-        sel = sel[_same(sel[claim.at[0]], claim.at[1])]
-    if claim.where is not None:
-        axis, lo, hi = claim.where
-        sel = sel[(sel[axis] >= lo - 1e-12) & (sel[axis] <= hi + 1e-12)]
+    sel = _select(claim, df)
     ok = sel[sel["status"] == "ok"] if "status" in sel else sel
     steady = ""
     if "steady" in ok:
@@ -448,30 +471,211 @@ def _judge_slice(claim: Claim, ok) -> tuple[str, str]:
     lo, hi = ys[0], ys[-1]
     change = (hi - lo) / max(abs(lo), abs(hi), 1e-300)      # the verdict's measure: of the larger end
     text = f"{_fmt(lo)} at {_fmt(xs[0])} to {_fmt(hi)} at {_fmt(xs[-1])} ({_change_text(lo, hi)})"
-    if claim.kind == "rises":
-        return ("agree" if change > claim.tol else "differ"), text
-    if claim.kind == "falls":
-        return ("agree" if change < -claim.tol else "differ"), text
+    if claim.kind in ("rises", "falls"):
+        ends = change > claim.tol if claim.kind == "rises" else change < -claim.tol
+        against = _against(claim, ok, xs, ys)
+        if ends and against:
+            return "differ", text + f"; not point by point: {against}"
+        return ("agree" if ends else "differ"), text
     if claim.kind == "flat":
+        spread = (max(ys) - min(ys)) / max(abs(max(ys)), abs(min(ys)), 1e-300)
+        if abs(change) <= claim.tol < spread:
+            return "differ", text + f"; not at every point: {_fmt(min(ys))} to {_fmt(max(ys))} ({100 * spread:.0f} %)"
         return ("agree" if abs(change) <= claim.tol else "differ"), text
     raise ValueError(f"{claim.study}: unknown claim kind {claim.kind!r}")
 
 
-def claims_section(data: Path) -> tuple[str, str]:
-    """(scoreboard, claims table) as Markdown."""
-    cache, lines, count = {}, [], {"agree": 0, "differ": 0, "untested": 0}
-    lines += ["| study | seed | the seed shows | granudamp gives (full size) | verdict | reason, where known |",
-              "|---|---|---|---|---|---|"]
+#: metrics whose per-run standard error follows from the spread of the counted cycles' energy
+_ENERGY_METRICS = ("energy_per_cycle_J", "efficiency", "power_W")
+
+
+def point_se(claim: Claim, ok, xs) -> list | None:
+    """The standard error of the claim's metric at each axis value ``xs``, or None where no row says it.
+
+    Several rows at a value (starts, seeds): their standard error of the mean. One row: for the
+    energy metrics, the counted cycles' spread over the square root of their count, scaled to
+    the metric.
+    """
+    se = []
+    for x in xs:
+        g = ok[_same(ok[claim.axis], x)]
+        v = g[claim.metric].to_numpy(float)
+        if len(v) > 1:
+            se.append(float(v.std(ddof=1) / math.sqrt(len(v))))
+        elif claim.metric in _ENERGY_METRICS and {"steady_energy_per_cycle_std_J", "steady_cycles"} <= set(g) \
+                and g["steady_cycles"].notna().all() and float(g["energy_per_cycle_J"].iloc[0]) != 0:
+            rel = float(g["steady_energy_per_cycle_std_J"].iloc[0]) / math.sqrt(float(g["steady_cycles"].iloc[0])) \
+                / abs(float(g["energy_per_cycle_J"].iloc[0]))
+            se.append(abs(float(v[0])) * rel)
+        else:
+            return None
+    return se
+
+
+def _against(claim: Claim, ok, xs, ys) -> str:
+    """Where a rising (falling) line goes the other way between neighbours by more than the noise allows, or "".
+
+    The allowance: two standard errors of the difference (:func:`point_se`), and at least the
+    claim's own tolerance of the largest value, the change its ends must exceed.
+    """
+    sign = 1.0 if claim.kind == "rises" else -1.0
+    se = point_se(claim, ok, xs)
+    top = max(abs(y) for y in ys)
+    worst, where = 0.0, ""
+    for i in range(len(ys) - 1):
+        back = -sign * (ys[i + 1] - ys[i])
+        noise_abs = 2 * math.hypot(se[i], se[i + 1]) if se is not None else 0.0
+        allow = max(noise_abs, claim.tol * top)
+        if back > allow and back - allow > worst:
+            worst = back - allow
+            noise = "2 SE" if noise_abs > claim.tol * top else f"the {100 * claim.tol:.0f} % tolerance"
+            where = (f"{'falls' if sign > 0 else 'rises'} from {_fmt(ys[i])} at {_fmt(xs[i])} to {_fmt(ys[i + 1])} "
+                     f"at {_fmt(xs[i + 1])}, beyond {noise}")
+    return where
+
+
+def read_peer(study: str, peers: Path = PEER_DATA):
+    """LIGGGHTS's stored rows of a study (``peers/<study>/rows.csv``: the axes, the metrics, ``start``), or None."""
+    import pandas as pd
+
+    f = peers / study / "rows.csv"
+    return pd.read_csv(f) if f.is_file() else None
+
+
+def judge_peer(claim: Claim, peer, ours=None) -> tuple[str, str] | None:
+    """(verdict, what LIGGGHTS gives) on the peer's rows of the claim, read as granudamp's are; None where none.
+
+    The peer runs only the decisive points (the seed's optimum and granudamp's, on one or two of
+    the claim's slices), so the claim is judged on the slices it has, over the points it has,
+    each the mean over its starts, with its standard error.  With granudamp's rows ``ours``, a
+    slice counts only where granudamp, on the peer's own points there, differs from the seed too:
+    the peer's agreement elsewhere decides nothing.  Rows of ``code`` granudamp (the same starts in
+    granudamp) are shown beside, never judged.
+    """
+    if peer is None or claim.axis not in peer or claim.metric not in peer and claim.metric not in DERIVED:
+        return None
+    same_starts = peer[peer["code"] == "granudamp"] if "code" in peer else peer.iloc[:0]
+    peer = peer[peer["code"] == "liggghts"] if "code" in peer else peer
+    if any(axis not in peer for axis in claim.sliced_axes):
+        return None
+    sel = _select(claim, peer)
+    same_starts = _select(claim, same_starts)
+    slices = [(None, sel)]
+    if claim.by is not None:
+        axis, values = claim.by
+        have = sorted(sel[axis].unique())
+        slices = [(v, sel[_same(sel[axis], v)]) for v in have if values is None or any(abs(v - w) < 1e-12
+                                                                                       for w in values)]
+
+    mine = None
+    if ours is not None:
+        mine = _select(claim, ours[ours["status"] == "ok"] if "status" in ours else ours)
+    parts = []
+    for v, part in slices:
+        if part[claim.axis].nunique() < 2:
+            continue
+        verdict, text = _judge_slice(claim, _mean_over_starts(part))
+        if verdict == "untested":
+            continue
+        if mine is not None:
+            # decisive only where granudamp, on the peer's own points of this slice, differs from the seed too
+            ours_here = mine if v is None else mine[_same(mine[claim.by[0]], v)]
+            theirs = part[claim.axis].to_numpy(float)
+            on_points = ours_here[[bool(np.any(np.abs(theirs - x) < 1e-12)) for x in ours_here[claim.axis]]]
+            if _judge_slice(claim, on_points)[0] != "differ":
+                continue
+        here = f"{'' if v is None else f'at {_fmt(v)}: '}{_points_text(claim, part)}"
+        ours_same = same_starts if v is None else same_starts[_same(same_starts[claim.by[0]], v)] \
+            if len(same_starts) else same_starts
+        if len(ours_same) and claim.metric in ours_same:
+            here += f"; granudamp from the same starts: {_points_text(claim, ours_same)}"
+        parts.append((v, verdict, here))
+    if not parts:
+        return None
+    held = all(verdict == "agree" for _, verdict, _ in parts)
+    return ("agree" if held else "differ"), "; ".join(t for _, _, t in parts)
+
+
+def reread(claim: Claim, df, meta, grid) -> tuple[str, str] | None:
+    """The claim judged on its ``reading`` (another metric of granudamp's own rows), or None where it has none."""
+    if not claim.reading:
+        return None
+    metric, kind, value = claim.reading
+    other = Claim(claim.study, claim.seed, claim.shows, claim.axis, metric, kind, value, claim.tol, claim.at,
+                  claim.where, claim.by)
+    verdict, text = judge(other, df, meta, grid)
+    return verdict, f"by `{metric}`: {text}"
+
+
+#: columns of a peer's rows that are not the study's axes
+_PEER_COLUMNS = {"code", "start", "cycles", "cycles_run", "wall_s", "energy_per_cycle_J", "efficiency",
+                 "collision_share"}
+
+
+def _mean_over_starts(rows):
+    """One row per point (the study's axis values): the mean of its starts, as a full-size row is one run."""
+    axes = [c for c in rows.columns if c not in _PEER_COLUMNS]
+    return rows.groupby(axes, as_index=False).mean(numeric_only=True)
+
+
+def _points_text(claim: Claim, rows) -> str:
+    """``mean ± SE at x`` for each point of the claim's axis, over its starts (a derived metric: of the means)."""
+    if claim.metric in DERIVED:
+        d = DERIVED[claim.metric](_mean_over_starts(rows)).sort_values(claim.axis)
+        return ", ".join(f"{_fmt(y)} at {_fmt(x)}" for x, y in zip(d[claim.axis], d[claim.metric]))
+    metric = claim.metric
+    xs = sorted(rows[claim.axis].unique())
+    c = Claim(claim.study, claim.seed, claim.shows, claim.axis, metric, claim.kind)
+    se = point_se(c, rows, xs)
+    means = [float(rows[_same(rows[claim.axis], x)][metric].mean()) for x in xs]
+    starts = int(rows.groupby(claim.axis).size().min())
+    return ", ".join(f"{_fmt(m)}" + (f" ± {se[i]:.2g}" if se is not None else "") + f" at {_fmt(x)}"
+                     for i, (x, m) in enumerate(zip(xs, means))) + f" ({starts} starts)"
+
+
+def attribute(claim: Claim, verdict: str, peer_result, reading=None) -> str:
+    """The verdict a designer reads: granudamp's, and where it differs from the seed, what backs whom.
+
+    A second code at the claim's decisive points decides it (both codes, or granudamp alone); with
+    no second code (the coupled cable), the claim re-read on a measure an exact balance backs: if
+    the seed's claim holds there, only the seed's RMS reading differs; if not, the exact argument
+    backs granudamp.
+    """
+    if verdict != "differ":
+        return verdict
+    if claim.inconsistent:
+        return "seed inconsistent"
+    if peer_result is not None:
+        return "differ: granudamp alone" if peer_result[0] == "agree" else "differ: both codes"
+    if reading is not None and reading[0] in ("agree", "differ"):
+        return "differ: RMS reading only" if reading[0] == "agree" else "differ: exact argument"
+    return "differ: no second code yet"
+
+
+def claims_section(data: Path, peers: Path = PEER_DATA) -> tuple[str, str]:
+    """(scoreboard, attribution table) as Markdown."""
+    cache, lines, count = {}, [], dict.fromkeys(VERDICTS, 0)
+    lines += ["| study | seed | the seed shows | granudamp gives (full size) | LIGGGHTS gives (same starts), or the "
+              "exact argument | verdict | reason, where known |", "|---|---|---|---|---|---|---|"]
     for c in CLAIMS:
         if c.study not in cache:
             df, meta = read_study(data / c.study)
-            cache[c.study] = (df, meta, study_design(meta) if df is not None else None)
-        verdict, gives = judge(c, *cache[c.study])
-        count[verdict] += 1
-        reason = "; ".join(t for t in (c.reason if verdict == "differ" else "", c.note) if t)
-        lines.append(f"| `{c.study}` | {c.seed} | {c.shows} | {gives} | **{verdict}** | {reason} |")
-    board = (f"**Scoreboard: {count['agree']} of the seeds' {len(CLAIMS)} claims agree, {count['differ']} differ, "
-             f"{count['untested']} untested** (judged at full size from the rows in `docs/data/studies/`).")
+            cache[c.study] = (df, meta, study_design(meta) if df is not None else None, read_peer(c.study, peers))
+        df, meta, grid, peer = cache[c.study]
+        verdict, gives = judge(c, df, meta, grid)
+        peer_result = judge_peer(c, peer, df) if verdict == "differ" else None
+        reading = reread(c, df, meta, grid) if verdict == "differ" and peer_result is None else None
+        final = attribute(c, verdict, peer_result, reading)
+        count[final] += 1
+        second = peer_result[1] if peer_result is not None else "–"
+        if reading is not None:
+            second = f"no LIGGGHTS counterpart (coupled); {reading[1]}"
+        reason = "; ".join(t for t in (c.reason if verdict == "differ" else "", c.inconsistent if verdict == "differ"
+                                       else "", c.note) if t)
+        lines.append(f"| `{c.study}` | {c.seed} | {c.shows} | {gives} | {second} | **{final}** | {reason} |")
+    board = (f"**Scoreboard: of the seeds' {len(CLAIMS)} claims, " + ", ".join(
+        f"{count[v]} {v}" for v in VERDICTS if count[v] or v in ("agree", "untested")) +
+        "** (judged at full size from the rows in `docs/data/studies/`, LIGGGHTS's in `docs/data/peer_studies/`).")
     return board, "\n".join(lines)
 
 

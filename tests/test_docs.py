@@ -66,7 +66,7 @@ def test_make_studies_judges_a_small_stored_study(tmp_path):
     assert ms.main(args + ["--check"]) == 0
     text = page.read_text()
     n = len(ms.CLAIMS)
-    assert f"Scoreboard: 1 of the seeds' {n} claims agree, 1 differ, {n - 2} untested" in text
+    assert f"Scoreboard: of the seeds' {n} claims, 1 agree, 1 differ: no second code yet, {n - 2} untested" in text
     assert "0.9 at 0.005 to 0.5 at 0.009 (-44 %); 2 of 3 steady" in text
     assert "optimum at 0.025 (3); 33 % below it at 0.05" in text
     assert "2 of 5 points stored" in text
@@ -86,8 +86,9 @@ def test_a_claim_is_judged_when_the_points_it_reads_are_stored():
     r_axis, hz = "radius_at_constant_mass", "motion.frequency_hz"
     # 2-20 Hz stored (24 points), 0.5 and 1 Hz not: eta highest at R 10 mm, trough at 12 mm, falling at 2 Hz
     ys = {0.010: 3.0, 0.012: 1.0, 0.014: 2.0, 0.016: 1.9, 0.018: 1.8, 0.020: 1.7}
-    rows = [{"key": f"k{i}", r_axis: p[r_axis], hz: p[hz], "status": "ok", "efficiency": ys[p[r_axis]]}
-            for i, p in enumerate(grid) if p[hz] >= 2.0]
+    falling = {0.010: 3.0, 0.012: 2.8, 0.014: 2.5, 0.016: 2.2, 0.018: 2.0, 0.020: 1.7}     # at 2 Hz, point by point
+    rows = [{"key": f"k{i}", r_axis: p[r_axis], hz: p[hz], "status": "ok",
+             "efficiency": (falling if p[hz] == 2.0 else ys)[p[r_axis]]} for i, p in enumerate(grid) if p[hz] >= 2.0]
     df = pd.DataFrame(rows)
     claims = [c for c in ms.CLAIMS if c.study == "ring_radius_constant_mass"]
     assert [ms.judge(c, df, meta, grid)[0] for c in claims] == ["agree", "agree", "agree"]
@@ -144,7 +145,11 @@ def test_claim_kinds_slices_and_ranges():
     verdict, text = ms.judge(claim("argmax", 40, by=(hz, [5.0, 20.0])), df, meta)
     assert verdict == "differ" and text.startswith("holds at 1 of 2: at 5: optimum at 40 (3)")
     assert "at 20: optimum at 60 (3); 33 % below it at 40 (not)" in text
-    assert ms.judge(claim("rises", by=(hz, None)), df, meta)[0] == "agree"            # every stored frequency
+    # every stored frequency: it rises end to end at each, but at 2 Hz it first falls, 1 to 0.5, beyond the 10 %
+    verdict, text = ms.judge(claim("rises", by=(hz, None)), df, meta)
+    assert verdict == "differ" and "at 2: 1 at 20 to 2 at 60 (x2); not point by point: falls from 1 at 20 to 0.5 " \
+        "at 40, beyond the 10 % tolerance (not)" in text
+    assert ms.judge(claim("rises", by=(hz, [5.0, 20.0]), tol=0.35), df, meta)[0] == "agree"  # 3 to 2: within 35 % of 3
     assert ms.judge(claim("rises", by=(hz, None), where=("filling.count", 20, 40)), df, meta)[0] == "differ"
     assert ms.judge(claim("peak_inside", at=(hz, 5.0)), df, meta)[0] == "agree"
     assert ms.judge(claim("peak_inside", at=(hz, 20.0)), df, meta)[0] == "differ"
@@ -163,7 +168,93 @@ def test_claim_kinds_slices_and_ranges():
     assert list(power["power_W"]) == [2.0] * 3 + [5.0] * 3 + [20.0] * 3
 
 
+def test_a_rise_is_judged_point_by_point_against_its_standard_error():
+    import pandas as pd
+
+    ms = _make_studies()
+    meta = {"n_points": 4}
+    claim = ms.Claim("s", "seed", "shows", "filling.count", "energy_per_cycle_J", "rises", tol=0.05)
+    ys = [1.0, 2.0, 1.8, 3.0]          # a step back of 0.2, against a tolerance of 0.15
+    df = pd.DataFrame({"filling.count": [20, 40, 60, 80], "status": "ok", "energy_per_cycle_J": ys,
+                       "steady_energy_per_cycle_std_J": [0.01] * 4, "steady_cycles": [4] * 4})
+    verdict, text = ms.judge(claim, df, meta)
+    assert verdict == "differ" and text.endswith("not point by point: falls from 2 at 40 to 1.8 at 60, beyond the "
+                                                 "5 % tolerance")
+    # the same step inside the noise of its runs (each SE 0.4 / sqrt(4) = 0.2; 2 SE of the difference 0.57)
+    noisy = df.assign(steady_energy_per_cycle_std_J=[0.4] * 4)
+    assert ms.judge(claim, noisy, meta)[0] == "agree"
+    assert ms.point_se(claim, noisy, [20, 40]) == [pytest.approx(0.2), pytest.approx(0.2)]
+    # a flat claim holds at every point, not only at its ends
+    flat = ms.Claim("s", "seed", "shows", "filling.count", "energy_per_cycle_J", "flat", tol=0.1)
+    bump = df.assign(energy_per_cycle_J=[1.0, 1.5, 1.0, 1.0])
+    assert ms.judge(flat, bump, meta) == ("differ", "1 at 20 to 1 at 80 (+0 %); not at every point: 1 to 1.5 (33 %)")
+
+
+def test_a_differing_claim_is_attributed_by_the_peer_at_its_decisive_points():
+    import pandas as pd
+
+    ms = _make_studies()
+    hz, mu = "motion.frequency_hz", "contact.particle_particle.friction"
+    claim = ms.Claim("s", "seed", "eta is highest at friction 0", mu, "efficiency", "argmax", 0.0, by=(hz, [2.0, 5.0]))
+    # granudamp: optimum at 0 at 2 Hz (agrees there), at 0.5 at 5 Hz (differs)
+    ours = pd.DataFrame([{hz: f, mu: m, "status": "ok", "efficiency": y}
+                         for f, ys in ((2.0, [3.0, 1.0, 0.5]), (5.0, [1.0, 2.0, 1.5]))
+                         for m, y in zip((0, 0.5, 1), ys)])
+    assert ms.judge(claim, ours, {"n_points": 6})[0] == "differ"
+
+    def peer(rows):
+        return pd.DataFrame([{"code": "liggghts", "start": k, hz: f, mu: m, "efficiency": y + 0.01 * k}
+                             for f, m, y in rows for k in (1, 2, 3)])
+    # the peer at 5 Hz, at the seed's optimum and granudamp's: it finds granudamp's
+    both = ms.judge_peer(claim, peer([(5.0, 0.0, 1.0), (5.0, 0.5, 2.0)]), ours)
+    assert both == ("differ", "at 5: 1.02 ± 0.0058 at 0, 2.02 ± 0.0058 at 0.5 (3 starts)")
+    assert ms.attribute(claim, "differ", both) == "differ: both codes"
+    alone = ms.judge_peer(claim, peer([(5.0, 0.0, 2.5), (5.0, 0.5, 2.0)]), ours)
+    assert alone[0] == "agree" and ms.attribute(claim, "differ", alone) == "differ: granudamp alone"
+    # a peer only where granudamp agrees with the seed decides nothing
+    assert ms.judge_peer(claim, peer([(2.0, 0.0, 1.0), (2.0, 0.5, 2.0)]), ours) is None
+    assert ms.attribute(claim, "differ", None) == "differ: no second code yet"
+    assert ms.attribute(claim, "agree", both) == "agree"
+    # no second code: the claim re-read on the energy per cycle backs granudamp, or the seed
+    cable = ms.Claim("s", "seed", "shows", mu, "normalized_response", "argmin", 0.0,
+                     reading=("energy_per_cycle_J", "argmax", 0.0))
+    rows = pd.DataFrame({mu: [0.0, 0.5], "status": "ok", "normalized_response": [0.8, 0.7],
+                         "energy_per_cycle_J": [1.0, 3.0]})
+    assert ms.judge(cable, rows, {"n_points": 2})[0] == "differ"
+    reading = ms.reread(cable, rows, {"n_points": 2}, None)
+    assert reading == ("differ", "by `energy_per_cycle_J`: optimum at 0.5 (3); 67 % below it at 0")
+    assert ms.attribute(cable, "differ", None, reading) == "differ: exact argument"
+    seed_holds = ms.reread(cable, rows.assign(energy_per_cycle_J=[3.0, 1.0]), {"n_points": 2}, None)
+    assert ms.attribute(cable, "differ", None, seed_holds) == "differ: RMS reading only"
+    torn = ms.Claim("s", "seed", "shows", mu, "efficiency", "argmax", 0.0, inconsistent="its Fig. 2 says not")
+    assert ms.attribute(torn, "differ", both) == "seed inconsistent"
+
+
 def test_make_studies_page_is_up_to_date():
     res = subprocess.run([sys.executable, str(ROOT / "docs" / "make_studies.py"), "--check"], capture_output=True,
                          text=True)
     assert res.returncode == 0, res.stderr
+
+
+def test_the_harmonic_balance_check_is_what_its_stored_maps_and_rows_give():
+    """docs/data/harmonic_check/check.json (the table of docs/coupling.md) is recomputed from the stored data."""
+    import importlib.util
+    import json
+    import math
+
+    spec = importlib.util.spec_from_file_location("harmonic_check", ROOT / "benchmarks" / "harmonic_check.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    stored = json.loads((ROOT / "docs" / "data" / "harmonic_check" / "check.json").read_text())
+    assert stored["checks"], "no check stored"
+    fresh = mod.compare()
+
+    def same(a, b):
+        if isinstance(a, dict):
+            return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
+        if isinstance(a, list):
+            return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+        if isinstance(a, float):      # the solver's last bits may differ between CPUs
+            return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15) or (math.isnan(a) and math.isnan(b))
+        return a == b
+    assert same(stored, json.loads(json.dumps(fresh)))

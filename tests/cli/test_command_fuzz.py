@@ -40,7 +40,7 @@ OUTS = ["out/a", "out/b/c", "user/notes.txt", "user", ".", "out/" + "n" * 300, "
 #: Folders given as a command's DIR.
 DIRS = ["user", "missing", "out/a", "."]
 #: Where a command may write: the --out tokens and the default folders (runs/, studies/, ...).
-OUTPUT_ROOTS = ("out", "runs", "studies", "optimize", "sensitivity", "validation")
+OUTPUT_ROOTS = ("out", "runs", "studies", "optimize", "sensitivity", "validation", "predict")
 
 STUDY = 'name = "{name}"\nbase = "floor_tile"\n{extra}[[axes]]\nkey = "{key}"\nvalues = {values}\n'
 CASE_SETS = ["motion.amplitude_m=0.05", "motion.amplitude_m=nan", "filling.seed=-1", "filling.count=5000",
@@ -78,6 +78,13 @@ def _sandbox(root: Path) -> None:
         "src", "granudamp", "case", "embedded", "floor_tile.toml").read_bytes())
     (root / "garbage.stl").write_bytes(b"\x00" * 80 + (1000).to_bytes(4, "little") + b"\x01" * 30)
     (root / "garbage.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    import pandas as pd
+
+    # an apparent-mass map (predict --damper) and base-acceleration PSD tables (predict --psd), good and hostile
+    pd.DataFrame([{"frequency_hz": f, "amplitude_m": a, "m_prime_kg": 0.3, "m_second_kg": 0.05}
+                  for f in (2.0, 5.0, 10.0) for a in (1e-7, 1e-3, 10.0)]).to_parquet(root / "map.parquet")
+    (root / "psd.csv").write_text("frequency_hz,psd_g2_hz\n1,0.01\n20,0.01\n")
+    (root / "psd_bad.csv").write_text("frequency_hz,psd_g2_hz\n5,0.01\n2,nan\n")
     t = np.arange(0.0, 0.05, 1e-3)
     rows = [f"{x:.6g},{np.sin(60 * x):.6g}" for x in t]
     rows[7] = f"{t[7]:.6g},nan"
@@ -138,6 +145,12 @@ OPTIONS = {
                       opt("--peers-dir", DIRS), opt("--peers-results", DIRS),
                       flag("--overwrite"), flag("--json"), flag("--no-report")], ["--quick"]),
     "cases": ([], [], []),
+    "predict": ([st.sampled_from(["shaft_rig", "pipe_cantilever", "floor_tile", "missing.toml", "user/notes.txt"])],
+                [opt("--damper", ["map.parquet", "user/notes.txt", "missing.parquet", "user"]),
+                 opt("--band", ["3,9", "9,3", "1,100", "nan,5", "x"]), opt("--steps", NUMBERS),
+                 opt("--psd", ["psd.csv", "psd_bad.csv", "user/notes.txt", "missing.csv"]), opt("--out", OUTS),
+                 opt("--set", CASE_SETS), flag("--no-plots"), flag("--no-report")],
+                ["--damper", "map.parquet"]),
 }
 
 
@@ -228,5 +241,8 @@ def test_the_command_fuzzer_reaches_success_and_refusal(sandbox, tmp_path, capsy
     assert main(["sweep", "escape_study.toml", "--dry-run"]) == 2
     assert main(["run", "FT", "--dry-run", "--out", "user"]) == 2
     assert main(["validate", "--quick", "--out", "out/v", "--no-report"]) == 0
+    assert main(["predict", "shaft_rig", "--damper", "map.parquet", "--band", "3,9", "--steps", "20",
+                 "--psd", "psd.csv", "--out", "out/p"]) == 0
+    assert main(["predict", "shaft_rig", "--damper", "user/notes.txt", "--out", "out/q"]) == 2
     err = capsys.readouterr().err
     assert "name: '../../user/x' cannot name an output folder" in err and "--out: user holds files" in err, err

@@ -51,10 +51,10 @@ def test_report_command_rewrites_both_pages(folders, capsys):
         assert capsys.readouterr().out.strip() == str(page) and page.stat().st_size > 10_000
 
 
-def test_a_folder_of_no_kind_names_the_five_kinds(tmp_path, capsys):
+def test_a_folder_of_no_kind_names_the_six_kinds(tmp_path, capsys):
     assert main(["report", str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert "not a run, study, validate, optimize or sensitivity folder" in err and "sensitivity.json" in err
+    assert "not a run, study, validate, optimize, sensitivity or predict folder" in err and "predict.json" in err
 
 
 def test_both_pages_in_the_browser_show_their_figures_and_fetch_nothing(folders):

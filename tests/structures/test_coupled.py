@@ -68,6 +68,23 @@ def test_sdof_forced_response_matches_closed_form():
     assert np.max(np.abs(d["bare_displacement_m"][:, 0] - exact)) < 1e-3 * np.max(np.abs(exact))
 
 
+def test_the_steady_amplitude_of_a_harmonic_force_is_the_combined_systems_exact_one():
+    # The locked sphere rides as a rigid mass: at steady state, x = F / |k - w^2 (m + m_c + m_p) + i w c|, with
+    # the modal damping of the structure carrying the container; the reference (the bare structure) the same
+    # without the container and sphere
+    case = granudamp.load_case(LOCKED, ["load.type='harmonic_force'", "load.amplitude=10.0",
+                                        "load.frequency_hz=4.0", "load.initial_displacement_m=",
+                                        "structure.damping_ratio=0.05", "structure.duration_s=4.0"])
+    s = granudamp.simulate(case).summary
+    k, om = 5000.0, 2 * math.pi * 4.0
+    m_p = 7850 * 4 / 3 * math.pi * 0.01 ** 3
+    c = 2 * 0.05 * math.sqrt(k * 5.0)
+    assert s["steady_amplitude_m"] == pytest.approx(10.0 / abs(k - om ** 2 * (5.0 + m_p) + 1j * om * c), rel=2e-3)
+    assert s["steady_amplitude_bare_m"] == pytest.approx(10.0 / abs(k - om ** 2 * 4.0 + 1j * om * 2 * 0.05 *
+                                                                    math.sqrt(k * 4.0)), rel=2e-3)
+    assert abs(s["steady_amplitude_drift"]) < 2e-3
+
+
 def test_response_metrics_of_a_scaled_signal_are_exact():
     # Given a reference acceleration and a response exactly 0.4 of it
     from granudamp.structures.response import response_metrics, rms

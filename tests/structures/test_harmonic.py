@@ -120,3 +120,51 @@ def test_equivalent_linearisation_settles_for_an_amplitude_dependent_damper():
     w = 2 * math.pi * f
     lin = np.abs(-M / (K - w * w * M + 1j * w * (C + c_fix))) ** 2 * 0.04
     assert r.rms_m == pytest.approx(math.sqrt(np.trapezoid(lin, f)), rel=1e-8)
+
+
+@pytest.mark.parametrize("m_d, c_d", [(0.3, 0.0), (0.0, 7.0), (0.3, 7.0)])
+def test_a_base_acceleration_gives_the_exact_absolute_transmissibility(m_d, c_d):
+    # relative coordinates, M y'' + C y' + K y = -M a_b + w^2 M* x, with x = y + u_b the absolute motion the
+    # particles feel: x = (K + i w C) u_b / (K - w^2 (M + M*) + i w C), u_b = -a_b / w^2
+    a_b = 3.0
+    mstar = lambda w, x: m_d - 1j * c_d / w
+    sw = frequency_sweep(_sdof(), np.linspace(5.0, 15.0, 41), np.zeros(1), mstar, 1e-9, 1.0,
+                         base_acceleration_m_s2=a_b)
+    w = 2 * math.pi * sw.frequency_hz
+    u_b = -a_b / w ** 2
+    exact = np.abs((K + 1j * w * C) * u_b / (K - w * w * (M + m_d) + 1j * w * (C + c_d)))
+    assert np.allclose(sw.up_m, exact, rtol=1e-9) and np.allclose(sw.down_m, exact, rtol=1e-9)
+    assert np.allclose(sw.bare_m, np.abs((K + 1j * w * C) * u_b / (K - w * w * M + 1j * w * C)), rtol=1e-9)
+
+
+def test_random_base_acceleration_is_linearised_on_the_absolute_motion():
+    from granudamp.structures.harmonic import random_response
+
+    f = np.linspace(1.0, 40.0, 4001)
+    c_d = 7.0
+    r = random_response(_sdof(), f, np.full(f.size, 0.04), np.zeros(1), lambda w, x: 0.3 - 1j * c_d / w,
+                        base=True)
+    w = 2 * math.pi * f
+    exact = np.abs((K + 1j * w * C) / w ** 2 / (K - w * w * (M + 0.3) + 1j * w * (C + c_d))) ** 2 * 0.04
+    assert np.allclose(r.psd_m2_hz, exact, rtol=1e-9, atol=0)
+
+
+def test_a_dashpot_adds_its_exact_modal_damping_ratio():
+    from granudamp.structures.harmonic import mode_damping
+
+    c_d, m_c = 7.0, 0.5
+    mstar = lambda w, x: -1j * c_d / w
+    sw = frequency_sweep(_sdof(), np.linspace(5.0, 15.0, 401), np.array([F]), mstar, 1e-9, 1.0,
+                         container_mass_kg=m_c)
+    (mode,) = mode_damping(_sdof(), sw, mstar, m_c)
+    assert mode.mode == 1 and mode.frequency_hz == pytest.approx(math.sqrt(K / (M + m_c)) / 2 / math.pi, rel=1e-12)
+    assert mode.structure_damping_ratio == pytest.approx(ZETA, rel=1e-12)
+    assert mode.added_damping_ratio == pytest.approx(c_d / (2 * math.sqrt(K * (M + m_c))), rel=1e-12)
+    # the peak's equivalent: the total damping ratio of the combined oscillator, to the sweep's step
+    assert mode.equivalent_damping_ratio == pytest.approx(ZETA + c_d / (2 * math.sqrt(K * (M + m_c))), rel=5e-3)
+    # a point mass adds none; a mode outside the band is not reported
+    assert mode_damping(_sdof(), frequency_sweep(_sdof(), np.linspace(5.0, 15.0, 101), np.array([F]),
+                                                 lambda w, x: 0.3 + 0j, 1e-9, 1.0), lambda w, x: 0.3 + 0j)[0] \
+        .added_damping_ratio == 0.0
+    assert mode_damping(_sdof(), frequency_sweep(_sdof(), np.linspace(11.0, 15.0, 51), np.array([F]), mstar,
+                                                 1e-9, 1.0), mstar) == []

@@ -68,3 +68,34 @@ def test_map_lookup_interpolates_in_log_amplitude_and_frequency_and_never_extrap
     with pytest.raises(ValueError, match="outside the map"):
         ms(2 * math.pi * 30.0, 1e-3)
     assert np.isfinite(abs(ms(2 * math.pi * 20.0, 5e-3)))
+
+
+def test_the_automatic_grid_brackets_the_mode_and_the_response():
+    import granudamp
+    from granudamp.structures.harmonic import bare_response
+    from granudamp.studies.characterize import auto_grid
+
+    damper, around = granudamp.load_case("pipe_clamp"), granudamp.load_case("pipe_cantilever")
+    freqs, amps, info = auto_grid(damper, around, n_frequencies=5, n_amplitudes=8)
+    s = around.structure.structure(around.base_dir)
+    m_c, m_p = around.container.mass_kg, info["particle_mass_kg"]
+    assert m_p == pytest.approx(1218 * 7850.0 * 4 / 3 * math.pi * 0.001 ** 3, rel=1e-12)
+    f_c, f_p = s.natural_frequencies_hz(m_c, 1)[0], s.natural_frequencies_hz(m_c + m_p, 1)[0]
+    assert info["modes_hz"] == [pytest.approx(f_c)]
+    # from below the mode with the particles rigid to above it with the container only, and the load's own
+    assert freqs[0] == pytest.approx(0.9 * f_p, rel=1e-3) and freqs[-1] == pytest.approx(1.05 * f_c, rel=1e-3)
+    assert around.load.frequency_hz in freqs and len(amps) == 8 and amps == sorted(amps)
+    x = [abs(bare_response(s, 2 * math.pi * f, np.zeros(s.n_dof), m, base_acceleration_m_s2=5.0).x0[s.attach_dof])
+         for f in freqs for m in (m_c, m_c + m_p)]
+    assert amps[0] < min(x) and amps[-1] > max(x)
+
+
+def test_characterize_chooses_the_grid_it_is_not_given(tmp_path, capsys):
+    assert main(["characterize", "pipe_clamp", "--around", "pipe_cantilever", "--frequencies", "30,33",
+                 "--dry-run", "--out", str(tmp_path / "m")]) == 0
+    cap = capsys.readouterr()
+    assert "--frequencies 30,33 --amplitudes" in cap.err and "60 of 60 point(s)" in cap.out
+    assert main(["characterize", "pipe_clamp", "--out", str(tmp_path / "m")]) == 2
+    assert "--amplitudes: give the grid, or --around" in capsys.readouterr().err
+    assert main(["characterize", "pipe_clamp", "--around", "floor_tile", "--out", str(tmp_path / "m")]) == 2
+    assert "--around: a coupled case" in capsys.readouterr().err

@@ -333,6 +333,14 @@ _add("added_damping_ratio", "1", "added damping ratio", "free decay: damping rat
      "granudamp.structures.response.log_decrement_damping", G, runs=C, better="larger", objective=True)
 _add("frequency_response", "", "frequency response", "sine sweeps: (frequency Hz, with damper, reference) in "
      "m/s² per N over windows", "granudamp.structures.response.sweep_response", G, runs=C, outputs=SUM)
+_add("steady_amplitude_m", "m", "steady amplitude", "harmonic loads: first-harmonic amplitude of the "
+     "attachment's absolute displacement over the run's last quarter (what `granudamp predict` predicts)",
+     "granudamp.structures.response.steady_amplitude", G, runs=C, objective=True, better="smaller")
+_add("steady_amplitude_bare_m", "m", "reference steady amplitude", "the same of the reference",
+     "granudamp.structures.response.steady_amplitude", G, runs=C)
+_add("steady_amplitude_drift", "1", "steady amplitude drift", "change of the steady amplitude from the quarter "
+     "before the last, relative: near 0 once the response is steady",
+     "granudamp.structures.response.steady_amplitude", G, runs=C)
 _add("load_work_J", "J", "load work", "work of the load over the run", _COUPLED, G, runs=C, outputs=SUM)
 _add("structure_damping_J", "J", "structure damping", "energy the structure's own damping took", _COUPLED, G,
      runs=C, outputs=SUM)

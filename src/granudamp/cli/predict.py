@@ -1,16 +1,19 @@
 """``granudamp predict CASE --damper MAP``: a structure's steady response with the damper, from its map, in seconds.
 
-CASE is a coupled case (its ``[structure]`` and a force ``[load]``:
-``harmonic_force`` or ``sine_sweep``, whose amplitude and DOF are used); MAP
-is an ``apparent_mass.parquet`` of ``granudamp characterize`` (or its
-folder).  Over ``--band F0,F1`` (default the map's frequencies, or the
-sweep's) in ``--steps`` frequencies, the harmonic balance at the attachment
-(:mod:`granudamp.structures.harmonic`) gives the attachment's amplitude on
-the way up and on the way down, the jumps between branches, the bare
-structure's (the container's mass only), and the peak reduction.  It
-writes ``predict.json`` and ``predict.png`` to ``--out`` (default
-``predict/<case>``).  Outside the map's amplitudes or frequencies it refuses;
-it never extrapolates.
+CASE is a coupled case (its ``[structure]``, ``[container]`` and ``[load]``);
+MAP is an ``apparent_mass.parquet`` of ``granudamp characterize`` (or its
+folder).  For the case's sine load (``harmonic_force``, ``sine_sweep`` or
+``base_harmonic``), over ``--band F0,F1`` (default the sweep's, or the map's
+frequencies) in ``--steps`` frequencies, the harmonic balance at the attachment
+gives the attachment's amplitude on the way up and on the way down, the jumps
+between branches, the bare structure's (the container's mass only), the peak
+reduction and the damping added to each mode in the band.  ``--psd FILE``
+adds the response to a random base acceleration (a CSV table of
+``frequency_hz`` and ``psd_g2_hz`` or ``psd_m2_s4_hz``), by equivalent
+linearisation.  It writes ``predict.json``, ``predict.png``, ``random.png``
+and ``report.html`` to ``--out`` (default ``predict/<case>``).  Outside the
+map's amplitudes or frequencies it refuses; it never extrapolates.
+(:mod:`granudamp.studies.predict`.)
 """
 
 from __future__ import annotations
@@ -18,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import time
 from pathlib import Path
 
 from .common import add_set_option, fail, whole
@@ -38,112 +40,56 @@ def _band(text: str) -> tuple[float, float]:
 
 def add_parser(sub) -> None:
     s = sub.add_parser(NAME, help="a structure's steady response with the damper, from its apparent-mass map")
-    s.add_argument("case", help="coupled case file or embedded case ([structure] and a force [load])")
+    s.add_argument("case", help="coupled case file or embedded case ([structure] and a sine [load])")
     s.add_argument("--damper", type=Path, required=True, metavar="MAP",
                    help="apparent_mass.parquet of granudamp characterize, or its folder")
     s.add_argument("--band", type=_band, default=None, metavar="F0,F1", help="frequency band, Hz")
     s.add_argument("--steps", type=whole(2, 100000), default=200, help="frequencies in the band (default 200)")
+    s.add_argument("--psd", type=Path, default=None, metavar="FILE",
+                   help="random base acceleration: CSV of frequency_hz and psd_g2_hz (or psd_m2_s4_hz)")
     s.add_argument("--out", type=Path, default=None, help="output folder (default predict/<case name>)")
-    s.add_argument("--no-plots", action="store_true", help="skip predict.png")
+    s.add_argument("--no-plots", action="store_true", help="skip the figures")
+    s.add_argument("--no-report", action="store_true", help="skip report.html")
     add_set_option(s)
 
 
 def run(args) -> int:
-    import numpy as np
-    import pandas as pd
-
     from ..case.load import load_case
     from ..core.errors import CaseError
-    from ..io.safety import check_output_folder
-    from ..structures.base import StructureError
-    from ..structures.harmonic import frequency_sweep
-    from ..studies.characterize import MAP_FILE, map_function
+    from ..io.atomic import StagingDir
+    from ..io.safety import check_output_folder, output_lock
+    from ..studies.predict import figures, predict, read_map, read_psd
 
     try:
         case = load_case(args.case, args.overrides)
+        table = read_map(args.damper)
+        psd = read_psd(args.psd) if args.psd is not None else None
+        out = check_output_folder(args.out or Path("predict") / case.name, False)
+        pred = predict(case, table, args.band, args.steps, psd)
     except CaseError as exc:
         return fail(str(exc))
-    if case.structure is None or case.load is None:
-        return fail("structure: predict needs a coupled case, with [structure] and [load]")
-    if case.load.type not in ("harmonic_force", "sine_sweep"):
-        return fail(f"load.type: {case.load.type!r}: predict takes a force load (harmonic_force or sine_sweep)")
-    path = args.damper / MAP_FILE if args.damper.is_dir() else args.damper
-    try:
-        table = pd.read_parquet(path)
-    except (OSError, ValueError) as exc:
-        return fail(f"--damper: {path} cannot be read as an apparent-mass map ({type(exc).__name__})")
-    need = {"frequency_hz", "amplitude_m", "m_prime_kg", "m_second_kg"}
-    if not need <= set(table.columns) or len(table) == 0:
-        return fail(f"--damper: {path} is not an apparent-mass map (no {', '.join(sorted(need - set(table.columns)))})")
-    try:
-        structure = case.structure.structure(case.base_dir)
-        dof = case.load.force_dof(structure)
-    except (CaseError, StructureError) as exc:
-        return fail(str(exc))
-    fmin, fmax = float(table["frequency_hz"].min()), float(table["frequency_hz"].max())
-    if args.band is not None:
-        lo, hi = args.band
-    elif case.load.type == "sine_sweep":
-        lo, hi = sorted((case.load.start_hz, case.load.end_hz))
-    else:
-        lo, hi = fmin, fmax
-    if not hi > lo:
-        return fail(f"--band: the map holds one frequency ({fmin:g} Hz): a band needs two; characterize the damper "
-                    f"at more frequencies")
-    if lo < fmin or hi > fmax:
-        return fail(f"--band: {lo:g}-{hi:g} Hz leaves the map's frequencies ({fmin:g}-{fmax:g} Hz); "
-                    f"characterize the damper there first")
-    out = args.out or Path("predict") / case.name
-    try:
-        out = check_output_folder(out, False)
-    except CaseError as exc:
-        return fail(str(exc))
-    force = np.zeros(structure.n_dof)
-    force[dof] = case.load.amplitude
-    f = np.linspace(lo, hi, args.steps)
-    mstar = map_function(table)
-    xs = table["amplitude_m"]
-    t0 = time.perf_counter()
-    try:
-        sw = frequency_sweep(structure, f, force, mstar, float(xs.min()), float(xs.max()),
-                             container_mass_kg=case.container.mass_kg)
-    except StructureError as exc:
-        return fail(f"--damper: {exc}: the response leaves the map's amplitudes")
-    solve_s = time.perf_counter() - t0
-    peak_bare, peak_up, peak_down = float(sw.bare_m.max()), float(np.nanmax(sw.up_m)), float(np.nanmax(sw.down_m))
-    data = {"case": case.name, "map": str(path), "solve_s": solve_s, "frequency_hz": f.tolist(),
-            "up_m": sw.up_m.tolist(), "down_m": sw.down_m.tolist(), "bare_m": sw.bare_m.tolist(),
-            "jumps_up_hz": sw.jumps_up_hz, "jumps_down_hz": sw.jumps_down_hz,
-            "peak_bare_m": peak_bare, "peak_up_m": peak_up, "peak_down_m": peak_down,
-            "peak_reduction": peak_bare / max(peak_up, peak_down)}
-    from ..io.atomic import StagingDir
-    from ..io.safety import output_lock
-
+    data = pred.data
+    data["map"] = str(args.damper)
     with output_lock(out):       # written whole, through a staging folder, as run writes its folder
         with StagingDir(out, "predict") as stage:
             (stage.path / "predict.json").write_text(json.dumps(data, indent=1) + "\n")
             if not args.no_plots:
-                _figure(stage.path / "predict.png", f, sw, case.name)
+                figures(stage.path, pred)
         stage.commit()
-    print(f"predict {case.name}: {args.steps} frequencies in {solve_s:.3g} s; attachment peak {peak_bare:.4g} m bare, "
-          f"{max(peak_up, peak_down):.4g} m with the damper (bare over damped {data['peak_reduction']:.3g}); "
-          f"{len(sw.jumps_up_hz) + len(sw.jumps_down_hz)} jump(s); {out / 'predict.json'}")
+        if not args.no_report:
+            from ..report import write_report
+            write_report(out)
+    if pred.sweep is not None:
+        modes = "; ".join(f"mode {m['mode']} ({m['frequency_hz']:.4g} Hz): added damping ratio "
+                          f"{m['added_damping_ratio']:.3g}" for m in data["modes"])
+        print(f"predict {case.name}: {args.steps} frequencies in {data['solve_s']:.3g} s; attachment peak "
+              f"{data['peak_bare_m']:.4g} m bare, {data['peak_m']:.4g} m with the damper (bare over damped "
+              f"{data['peak_reduction']:.3g}); {len(data['jumps_up_hz']) + len(data['jumps_down_hz'])} jump(s)"
+              + (f"; {modes}" if modes else ""))
+    if pred.random is not None:
+        r = data["random"]
+        print(f"predict {case.name}: random base acceleration {r['input_rms_m_s2']:.4g} m/s² RMS in "
+              f"{r['solve_s']:.3g} s: attachment {r['bare_rms_acceleration_m_s2']:.4g} m/s² RMS bare, "
+              f"{r['rms_acceleration_m_s2']:.4g} m/s² with the damper ({r['iterations']} iteration(s))")
+    print(f"predict {case.name}: {out / 'predict.json'}")
     return 0
-
-
-def _figure(path, f, sw, name) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.5, 3.8), constrained_layout=True)
-    ax.semilogy(f, sw.bare_m, "k--", label="bare (container only)")
-    ax.semilogy(f, sw.up_m, "C0-", label="with the damper, sweep up")
-    ax.semilogy(f, sw.down_m, "C1:", label="with the damper, sweep down")
-    ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("attachment amplitude (m)")
-    ax.set_title(f"{name}: harmonic balance with the apparent-mass map")
-    ax.legend(fontsize=8)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -8,11 +8,12 @@ module            holds
 :mod:`.study`     a study folder: sortable table, figures with the optimum, failed points
 :mod:`.validate`  a ``validate`` folder: every check and its figure
 :mod:`.design`    an ``optimize`` folder (best design, trials) or a ``sensitivity`` folder (indices)
+:mod:`.predict`   a ``predict`` folder: stepped sine, modes' added damping, random response
 ================  ==========================================================
 
 :func:`write_report` tells the kind of a folder from the file that names it
 (``summary.json``, ``study.json``, ``validation.json``, ``optimize.json``,
-``sensitivity.json``) and writes
+``sensitivity.json``, ``predict.json``) and writes
 ``report.html`` into it.
 """
 
@@ -25,20 +26,20 @@ from ..io.safety import check_output_file
 from .html import REPORT, write_page
 
 KINDS = {"summary.json": "run", "study.json": "study", "validation.json": "validate", "optimize.json": "optimize",
-         "sensitivity.json": "sensitivity"}
+         "sensitivity.json": "sensitivity", "predict.json": "predict"}
 
 
 def folder_kind(folder) -> str:
-    """``run``, ``study``, ``validate``, ``optimize`` or ``sensitivity`` (:class:`CaseError` naming the folder
-    otherwise)."""
+    """``run``, ``study``, ``validate``, ``optimize``, ``sensitivity`` or ``predict`` (:class:`CaseError` naming
+    the folder otherwise)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise CaseError(f"dir: {folder} is not a folder")
     for name, kind in KINDS.items():
         if (folder / name).is_file():
             return kind
-    raise CaseError(f"dir: {folder} is not a run, study, validate, optimize or sensitivity folder of granudamp "
-                    f"(no {', '.join(KINDS)})")
+    raise CaseError(f"dir: {folder} is not a run, study, validate, optimize, sensitivity or predict folder of "
+                    f"granudamp (no {', '.join(KINDS)})")
 
 
 def report_page(folder) -> str:
@@ -53,6 +54,9 @@ def report_page(folder) -> str:
     if kind == "validate":
         from .validate import validate_page
         return validate_page(folder)
+    if kind == "predict":
+        from .predict import predict_page
+        return predict_page(folder)
     from . import design
     return design.optimize_page(folder) if kind == "optimize" else design.sensitivity_page(folder)
 

@@ -52,6 +52,11 @@ def _optima(df, axes: list, metrics: list) -> tuple[list[dict], list[str]]:
     return out, unranked
 
 
+#: the figures the commands built on a study write beside its rows (``characterize``, ``soften``), shown first
+COMMAND_FIGURES = {"apparent_mass.png": "the apparent-mass map: M′/M_p and M″/M_p against Γ at each frequency",
+                   "soften.png": "the soften check: energy per cycle and collision share at each scale"}
+
+
 def study_page(folder) -> str:
     """The HTML report of a study results folder."""
     folder = Path(folder)
@@ -65,7 +70,9 @@ def study_page(folder) -> str:
     pngs = sorted(figs_dir.glob("*.png")) if figs_dir.is_dir() else []
     if not pngs and n_ok:
         pngs = plot_study(folder)
-    figures = [(p.stem.replace("_", " "), image_uri(p)) for p in pngs]
+    figures = [(caption, image_uri(folder / name)) for name, caption in COMMAND_FIGURES.items()
+               if (folder / name).is_file()]
+    figures += [(p.stem.replace("_", " "), image_uri(p)) for p in pngs]
     optima, unranked = _optima(df, axes, metrics)
     best_keys = {o["row"] for o in optima}
     cols = list(dict.fromkeys(axes + metrics + [c for c in TABLE_COLUMNS if c in df.columns]))

@@ -64,7 +64,7 @@ class Bare:
     ----------
     omega_rad_s : float
     x0 : ndarray (n,) complex
-        Response to the load, m (per DOF).
+        Response to the load, m (per DOF): absolute, the base's motion included.
     h : ndarray (n,) complex
         Receptance column of the attachment DOF: response to a unit force there, m/N.
     attach_dof : int
@@ -77,16 +77,36 @@ class Bare:
 
 
 def bare_response(s: Structure, omega_rad_s: float, force_n: np.ndarray, container_mass_kg: float = 0.0,
-                  c: np.ndarray | None = None) -> Bare:
-    """Solve ``D(ω) x0 = f`` and ``D(ω) h = e_a`` (``force_n`` (n,) complex amplitudes, N)."""
+                  c: np.ndarray | None = None, base_acceleration_m_s2: complex = 0.0) -> Bare:
+    """Solve ``D(ω) y0 = f - M r a_b`` and ``D(ω) h = e_a``; ``x0 = y0 + r u_b``.
+
+    Parameters
+    ----------
+    s : Structure
+    omega_rad_s : float
+    force_n : ndarray (n,)
+        Complex force amplitudes, N.
+    container_mass_kg : float
+        The container's mass, added at the attachment, kg.
+    c : ndarray (n, n), optional
+        The damping matrix (default :func:`damping_matrix`).
+    base_acceleration_m_s2 : complex
+        Amplitude of the supports' acceleration ``a_b`` along the structure's direction, m/s².  The
+        structure is solved in coordinates relative to the base (as the coupled runs are,
+        :func:`granudamp.structures.base.modal_model`), and ``x0`` is made absolute with the base
+        displacement ``u_b = -a_b / ω²`` times the base influence ``r``: the particles feel the
+        container's absolute acceleration.
+    """
     m = s.mass.copy()
     m[s.attach_dof, s.attach_dof] += container_mass_kg
     c = damping_matrix(s, container_mass_kg) if c is None else c
     d = s.stiffness - omega_rad_s ** 2 * m + 1j * omega_rad_s * c
     e = np.zeros(s.n_dof, complex)
     e[s.attach_dof] = 1.0
-    sol = linalg.solve(d, np.column_stack([np.asarray(force_n, complex), e]))
-    return Bare(omega_rad_s, sol[:, 0], sol[:, 1], s.attach_dof)
+    rhs = np.asarray(force_n, complex) - (m @ s.base_influence) * base_acceleration_m_s2
+    sol = linalg.solve(d, np.column_stack([rhs, e]))
+    x0 = sol[:, 0] - s.base_influence * (base_acceleration_m_s2 / omega_rad_s ** 2)
+    return Bare(omega_rad_s, x0, sol[:, 1], s.attach_dof)
 
 
 def _balance(b: Bare, mstar: ApparentMass, x_m: float) -> float:
@@ -151,7 +171,7 @@ class Sweep:
 
 
 def frequency_sweep(s: Structure, frequency_hz, force_n, mstar: ApparentMass, x_lo_m: float, x_hi_m: float,
-                    container_mass_kg: float = 0.0, n_grid: int = 400) -> Sweep:
+                    container_mass_kg: float = 0.0, n_grid: int = 400, base_acceleration_m_s2: float = 0.0) -> Sweep:
     """Steady attachment amplitude along a stepped sine up and down ``frequency_hz`` (increasing).
 
     Each way starts from rest on the smallest root and follows its branch (:func:`_follow`); where
@@ -162,17 +182,20 @@ def frequency_sweep(s: Structure, frequency_hz, force_n, mstar: ApparentMass, x_
     s : Structure
     frequency_hz : array_like (k,), increasing, Hz
     force_n : array_like (n,)
-        Load amplitude per DOF, N (a base acceleration: ``-M r a``).
+        Load amplitude per DOF, N.
     mstar : callable
         The damper's apparent mass ``M*(ω, X)``, kg.
     x_lo_m, x_hi_m : float
         The amplitudes searched, m (the apparent-mass map's range).
+    base_acceleration_m_s2 : float
+        Amplitude of the supports' acceleration, m/s² (:func:`bare_response`); the amplitudes
+        are then the attachment's absolute ones.
     """
     f = np.asarray(frequency_hz, float)
     if f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0):
         raise StructureError("frequency_hz: an increasing list of at least 2 frequencies")
     c = damping_matrix(s, container_mass_kg)
-    bares = [bare_response(s, 2 * math.pi * fk, force_n, container_mass_kg, c) for fk in f]
+    bares = [bare_response(s, 2 * math.pi * fk, force_n, container_mass_kg, c, base_acceleration_m_s2) for fk in f]
     bare_m = np.array([abs(b.x0[s.attach_dof]) for b in bares])
     all_roots = []
     for b in bares:
@@ -247,11 +270,14 @@ class Random:
 
 
 def random_response(s: Structure, frequency_hz, load_psd, force_shape_n, mstar: ApparentMass,
-                    container_mass_kg: float = 0.0, rel_tol: float = 1e-10, max_iter: int = 200) -> Random:
+                    container_mass_kg: float = 0.0, rel_tol: float = 1e-10, max_iter: int = 200,
+                    base: bool = False) -> Random:
     """Attachment response to a random load of one-sided PSD ``load_psd`` (per unit²/Hz) on the band.
 
-    The load is ``force_shape_n * u(t)`` with u stationary of PSD ``load_psd`` (a force, or a base
-    acceleration with ``force_shape_n = -M r``).  The damper is linearised at the amplitude of the
+    The load is ``force_shape_n * u(t)`` with u stationary of PSD ``load_psd``: a force; or, with
+    ``base``, u is the supports' acceleration (``load_psd`` in (m/s²)²/Hz, ``force_shape_n``
+    unused) and the response is the attachment's absolute displacement, as the particles feel
+    it (:func:`bare_response`).  The damper is linearised at the amplitude of the
     harmonic of the same RMS, ``X = sqrt(2) σ``: the response PSD is ``|x_a(ω; M*(ω, X))|² S(f)``
     and σ² its integral (trapezoids over ``frequency_hz``), iterated to a fixed point (relative
     ``rel_tol``).  A damper whose M* does not depend on X is exact in one step.
@@ -266,7 +292,11 @@ def random_response(s: Structure, frequency_hz, load_psd, force_shape_n, mstar: 
     if f.ndim != 1 or f.size < 2 or np.any(np.diff(f) <= 0) or psd.shape != f.shape or np.any(psd < 0):
         raise StructureError("random load: an increasing band of at least 2 frequencies and a PSD >= 0 at each")
     c = damping_matrix(s, container_mass_kg)
-    bares = [bare_response(s, 2 * math.pi * fk, force_shape_n, container_mass_kg, c) for fk in f]
+    if base:
+        force_shape_n, unit_base = np.zeros(s.n_dof), 1.0
+    else:
+        unit_base = 0.0
+    bares = [bare_response(s, 2 * math.pi * fk, force_shape_n, container_mass_kg, c, unit_base) for fk in f]
     a = s.attach_dof
 
     def psd_at(x_m: float) -> np.ndarray:
@@ -285,3 +315,70 @@ def random_response(s: Structure, frequency_hz, load_psd, force_shape_n, mstar: 
         # undamped, and then halved if it overshoots: a map whose M* turns steeply with X alternates
         x = x_new if it < 20 else 0.5 * (x + x_new)
     raise StructureError(f"random load: the equivalent linearisation did not settle in {max_iter} steps")
+
+
+@dataclass(frozen=True)
+class ModeDamping:
+    """What the damper does to one mode of the structure in a band.
+
+    Attributes
+    ----------
+    mode : int
+        The mode's number, from 1, of the structure carrying the container.
+    frequency_hz : float
+        Its natural frequency without the particles, Hz.
+    structure_damping_ratio : float
+        The structure's own damping ratio of the mode.
+    peak_hz, peak_m, bare_peak_m : float
+        Where the damped response peaks near the mode, its amplitude there, and the bare
+        structure's peak, m.
+    added_damping_ratio : float
+        ``φ_a² c_eq / (2 ω_k)`` with the mass-normalised mode φ and the damper's equivalent
+        damping ``c_eq = ω M″`` read at the damped peak: the modal damping the damper adds at
+        that amplitude (exact for a dashpot).
+    equivalent_damping_ratio : float
+        ``ζ_k · bare_peak / peak``: the damping ratio a viscously damped mode would need for the
+        same peak (a mode well apart from the others).
+    """
+
+    mode: int
+    frequency_hz: float
+    structure_damping_ratio: float
+    peak_hz: float
+    peak_m: float
+    bare_peak_m: float
+    added_damping_ratio: float
+    equivalent_damping_ratio: float
+
+
+def mode_damping(s: Structure, sweep: Sweep, mstar: ApparentMass, container_mass_kg: float = 0.0) -> list[ModeDamping]:
+    """The damping the damper adds to each mode of the structure (with the container) inside the sweep's band.
+
+    Each mode owns the frequencies nearer to it than to its neighbours; its damped peak is the
+    largest amplitude of either way of the sweep there.  A mode whose peak lies at an end of the
+    band is left out: the band does not hold its resonance.
+    """
+    m = s.mass.copy()
+    m[s.attach_dof, s.attach_dof] += container_mass_kg
+    w2, phi = linalg.eigh(s.stiffness, m)
+    wk = np.sqrt(np.maximum(w2, 0.0))
+    fk = wk / (2 * math.pi)
+    c = damping_matrix(s, container_mass_kg)
+    zeta = np.array([phi[:, k] @ c @ phi[:, k] / (2 * wk[k]) if wk[k] > 0 else 0.0 for k in range(wk.size)])
+    f = sweep.frequency_hz
+    damped = np.fmax(sweep.up_m, sweep.down_m)
+    out = []
+    for k in np.flatnonzero((fk > f[0]) & (fk < f[-1])):
+        lo = 0.5 * (fk[k - 1] + fk[k]) if k > 0 else -math.inf
+        hi = 0.5 * (fk[k] + fk[k + 1]) if k + 1 < fk.size else math.inf
+        own = np.flatnonzero((f >= lo) & (f <= hi))
+        j = own[np.nanargmax(damped[own])]
+        jb = own[np.argmax(sweep.bare_m[own])]
+        if j in (0, f.size - 1) or jb in (0, f.size - 1):
+            continue
+        w = 2 * math.pi * f[j]
+        c_eq = -w * mstar(w, float(damped[j])).imag
+        out.append(ModeDamping(int(k + 1), float(fk[k]), float(zeta[k]), float(f[j]), float(damped[j]),
+                               float(sweep.bare_m[jb]), float(phi[s.attach_dof, k] ** 2 * c_eq / (2 * wk[k])),
+                               float(zeta[k] * sweep.bare_m[jb] / damped[j])))
+    return out

@@ -14,7 +14,12 @@
   at the dominant frequency of the reference response ([seed004] eq. 5);
 * ``added_damping_ratio`` - free decay only: damping ratio of the attachment
   displacement from the logarithmic decrement of its peaks, less the reference's;
-* ``frequency_response`` - sine sweeps: amplitude per newton in windows.
+* ``frequency_response`` - sine sweeps: amplitude per newton in windows;
+* ``steady_amplitude_m`` - harmonic loads only: the first-harmonic amplitude of
+  the attachment's displacement over the last quarter of the run, with its
+  drift from the quarter before (``steady_amplitude_drift``) and the
+  reference's (``steady_amplitude_bare_m``): what the harmonic balance of
+  :mod:`granudamp.structures.harmonic` predicts.
 """
 
 from __future__ import annotations
@@ -48,6 +53,51 @@ def dominant_amplitude(t: np.ndarray, a: np.ndarray, f_hz: float | None = None):
     freqs = np.fft.rfftfreq(n, t[1] - t[0])
     k = int(np.argmax(spec[1:]) + 1) if f_hz is None else int(np.argmin(np.abs(freqs - f_hz)))
     return float(freqs[k]), float(spec[k])
+
+
+def steady_amplitude(t: np.ndarray, u: np.ndarray, frequency_hz: float, duration_s: float,
+                     fraction: float = 0.25) -> tuple[float, float]:
+    """First-harmonic amplitude of ``u`` over the run's last whole cycles, and its drift.
+
+    A least-squares fit of ``c + a sin(ω t) + b cos(ω t)`` over the whole cycles of the last
+    ``fraction`` of the run gives the amplitude ``sqrt(a² + b²)``; the same fit over the window
+    before gives the drift, ``(last - before) / last``: near zero once the response is steady.
+
+    Parameters
+    ----------
+    t : ndarray (m,)
+        Sample times, s.
+    u : ndarray (m,)
+        Displacement, m.
+    frequency_hz : float
+        The load's frequency, Hz.
+    duration_s : float
+        The run's length, s.
+
+    Returns
+    -------
+    amplitude_m, drift : float
+        nan where a window holds less than one cycle.
+    """
+    period = 1.0 / frequency_hz
+    n_cyc = math.floor(fraction * duration_s / period)
+    if n_cyc < 1:
+        return float("nan"), float("nan")
+    win = n_cyc * period
+    w = 2 * math.pi * frequency_hz
+
+    def fit(t0: float) -> float:
+        sel = (t > t0) & (t <= t0 + win)
+        if sel.sum() < 8:
+            return float("nan")
+        ts = t[sel]
+        a = np.column_stack([np.ones(ts.size), np.sin(w * ts), np.cos(w * ts)])
+        c = np.linalg.lstsq(a, u[sel], rcond=None)[0]
+        return float(math.hypot(c[1], c[2]))
+
+    end = float(t[-1])
+    last, before = fit(end - win), fit(end - 2 * win)
+    return last, (last - before) / last if last > 0 else float("nan")
 
 
 def sweep_response(t, a, a_bare, load, duration_s, n_windows: int = 40):

@@ -77,6 +77,71 @@ def characterize_study(case: str, amplitudes, frequencies, seeds: int = 3, overr
     return study
 
 
+def auto_grid(damper, around, n_frequencies: int = 5, n_amplitudes: int = 10) -> tuple[list, list, dict]:
+    """A map's grid chosen around the modes of the structure that will carry the damper.
+
+    Parameters
+    ----------
+    damper : Case
+        The damper's case (its particles give the mass ``m_p``, from the run's plan).
+    around : Case
+        A coupled case: its ``[structure]`` carrying its container, and a sine ``[load]``
+        (``harmonic_force``, ``sine_sweep`` or ``base_harmonic``).
+    n_frequencies, n_amplitudes : int
+        Frequencies per mode and amplitudes of the grid.
+
+    Returns
+    -------
+    frequencies_hz, amplitudes_m : list of float
+        For each mode the load reaches (the one nearest a harmonic load's frequency; every mode
+        inside a sweep's band), ``n_frequencies`` from 0.9 times its frequency with the particles
+        as a rigid mass to 1.05 times its frequency with the container only, and a harmonic
+        load's own frequency.  The amplitudes are spaced evenly in log from 0.3 times the
+        smallest to 1.5 times the largest attachment amplitude of the structure at those
+        frequencies, with the container only and with the particles rigid: the damper's M″ ≥ 0
+        lies between.
+    info : dict
+        ``modes_hz`` (the modes chosen, container only), ``particle_mass_kg`` (the estimate).
+    """
+    from ..case.plan import plan
+    from ..structures.harmonic import bare_response
+
+    if around.structure is None or around.load is None or \
+            around.load.type not in ("harmonic_force", "sine_sweep", "base_harmonic"):
+        raise StudyError("--around: a coupled case with [structure] and a sine [load] (harmonic_force, "
+                         "sine_sweep or base_harmonic)")
+    p = damper.particles
+    r = p.radius_m if p.radius_m is not None else (
+        float(np.mean(p.radii_m)) if p.radii_m is not None
+        else 0.5 * (p.distribution.min_radius_m + p.distribution.max_radius_m))
+    m_p = float(plan(damper).n_particles) * p.material.density_kg_m3 * 4.0 / 3.0 * math.pi * r ** 3
+    s = around.structure.structure(around.base_dir)
+    m_c = around.container.mass_kg
+    count = s.n_dof
+    f_c = s.natural_frequencies_hz(m_c, count)
+    f_p = s.natural_frequencies_hz(m_c + m_p, count)
+    load = around.load
+    if load.type == "sine_sweep":
+        lo, hi = sorted((load.start_hz, load.end_hz))
+        chosen = [k for k in range(count) if lo <= f_c[k] <= hi or lo <= f_p[k] <= hi]
+        if not chosen:
+            raise StudyError(f"--around: no mode of the structure lies in the sweep's band {lo:g}-{hi:g} Hz")
+    else:
+        chosen = [int(np.argmin(np.abs(f_c - load.frequency_hz)))]
+    freqs = {float(load.frequency_hz)} if load.type != "sine_sweep" else set()
+    for k in chosen:
+        freqs.update(float(f) for f in np.linspace(0.9 * f_p[k], 1.05 * f_c[k], n_frequencies))
+    force = np.zeros(s.n_dof)
+    base = load.acceleration_m_s2 if load.type == "base_harmonic" else 0.0
+    if load.type != "base_harmonic":
+        force[load.force_dof(s)] = load.amplitude
+    x = [abs(bare_response(s, 2 * math.pi * f, force, m, base_acceleration_m_s2=base).x0[s.attach_dof])
+         for f in freqs for m in (m_c, m_c + m_p)]
+    amps = np.geomspace(0.3 * min(x), 1.5 * max(x), n_amplitudes)
+    return (sorted({float(f"{f:.4g}") for f in freqs}), [float(f"{a:.3g}") for a in amps],
+            {"modes_hz": [float(f_c[k]) for k in chosen], "particle_mass_kg": m_p})
+
+
 def _mean_se(v: np.ndarray) -> tuple[float, float]:
     v = v[np.isfinite(v)]
     if v.size == 0:
@@ -170,6 +235,9 @@ def map_function(table):
 
     def mstar(w: float, x_m: float) -> complex:
         f = w / (2 * math.pi)
+        # a frequency of the map given back through ω = 2π f may differ from it in its last bit
+        f = freqs[0] if abs(f - freqs[0]) <= 1e-12 * freqs[0] else freqs[-1] if abs(f - freqs[-1]) <= 1e-12 * \
+            freqs[-1] else f
         if not (freqs[0] <= f <= freqs[-1]):
             raise ValueError(f"frequency {f:.6g} Hz is outside the map ({freqs[0]:g} to {freqs[-1]:g} Hz)")
         k = bisect.bisect_left(freqs, f)

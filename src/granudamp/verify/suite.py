@@ -13,8 +13,10 @@ no-tension damping; Hertz and linear; sphere-sphere and sphere-wall); a
 grazing frictional impact sweep checking that no contact gains energy; the
 order of accuracy in dt of each mechanism alone against an exact answer;
 single impacts on a face, a ridge edge and a ridge vertex of a triangle mesh
-against the plane (:mod:`.mesh_walls`).  Damper level: the energy balance residual and the change of the energy per
-cycle when dt is halved, judged against its standard error, on the embedded
+against the plane (:mod:`.mesh_walls`); the harmonic balance of ``granudamp
+predict`` against exact linear and cubic answers (:mod:`.harmonic`).  Damper
+level: the energy balance residual and the change of the energy per cycle
+when dt is halved, judged against its standard error, on the embedded
 cases (:mod:`.convergence`); full mode also runs FT, RC and PP as a mesh and
 as their analytic primitive (:func:`.mesh_walls.mesh_vs_primitive`).
 """
@@ -34,6 +36,7 @@ from .chung_ooi import (
 )
 from .contact_sweeps import grazing_impacts, restitution_sweep
 from .dampers import damper_closure
+from .harmonic import harmonic_balance
 from .mechanisms import mechanism_orders
 from .mesh_walls import mesh_impacts, mesh_vs_primitive
 
@@ -45,7 +48,7 @@ def suite(quick: bool = True, progress=None, workers: int = 1) -> list[Problem]:
     """
     problems: list[Problem] = []
     steps = [chung_ooi_1_2, chung_ooi_3, chung_ooi_4, chung_ooi_5, chung_ooi_6, chung_ooi_7, chung_ooi_8,
-             restitution_sweep, grazing_impacts, mechanism_orders, mesh_impacts]
+             restitution_sweep, grazing_impacts, mechanism_orders, mesh_impacts, harmonic_balance]
     for fn in steps:
         interrupt.check()
         got = fn()

@@ -11,6 +11,7 @@ from pydantic import Field
 
 from ...core.spec import Strict
 from ..base import dof_of
+from ..response import steady_amplitude
 
 
 class LoadSpec(Strict):
@@ -41,9 +42,10 @@ class LoadSpec(Strict):
     def load_metrics(self, t: np.ndarray, response: LoadResponse, duration_s: float) -> dict:
         """The summary entries this load type measures on the coupled response (beside the common ones).
 
-        Every load writes the keys ``added_damping_ratio`` and
-        ``frequency_response`` (None where it does not measure them): a
-        sweep measures the frequency response, a free decay the added damping.
+        Every load writes the keys ``added_damping_ratio``,
+        ``frequency_response`` and the ``steady_amplitude`` ones (None where it
+        does not measure them): a sweep measures the frequency response, a free
+        decay the added damping, a harmonic load the steady amplitude.
 
         Parameters
         ----------
@@ -54,7 +56,21 @@ class LoadSpec(Strict):
         duration_s : float
             The run's duration, s.
         """
-        return {"added_damping_ratio": None, "frequency_response": None}
+        return {"added_damping_ratio": None, "frequency_response": None, **NO_STEADY}
+
+
+#: the steady-amplitude entries of a load that is not one harmonic
+NO_STEADY = {"steady_amplitude_m": None, "steady_amplitude_bare_m": None, "steady_amplitude_drift": None}
+
+
+def steady_metrics(t: np.ndarray, response: LoadResponse, frequency_hz: float, duration_s: float) -> dict:
+    """A harmonic load's steady attachment amplitude, with the damper and of the reference, and its drift.
+
+    See :func:`granudamp.structures.response.steady_amplitude`.
+    """
+    amp, drift = steady_amplitude(t, response.attach_displacement_m, frequency_hz, duration_s)
+    bare, _ = steady_amplitude(t, response.bare_attach_displacement_m, frequency_hz, duration_s)
+    return {"steady_amplitude_m": amp, "steady_amplitude_bare_m": bare, "steady_amplitude_drift": drift}
 
 
 @dataclass

@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from ...core.fpmath import portable_active, setup_cos_array, setup_sin_array
-from .base import LoadSpec, time_grid
+from .base import LoadResponse, LoadSpec, steady_metrics, time_grid
 
 
 class BaseHarmonic(LoadSpec):
@@ -49,3 +49,8 @@ class BaseHarmonic(LoadSpec):
         ub = -a0 / om2 * setup_sin_array(om * t)
         vb = -a0 / om * setup_cos_array(om * t)
         return np.vstack([t, g, ub, vb])
+
+    def load_metrics(self, t, response: LoadResponse, duration_s: float) -> dict:
+        """The steady amplitude of the attachment's absolute displacement (base motion included)."""
+        return {"added_damping_ratio": None, "frequency_response": None,
+                **steady_metrics(t, response, self.frequency_hz, duration_s)}

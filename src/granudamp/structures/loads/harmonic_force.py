@@ -8,7 +8,7 @@ from typing import Literal
 from pydantic import Field
 
 from ...core.fpmath import setup_sin_array
-from .base import ForceAt, force_rows, time_grid
+from .base import ForceAt, LoadResponse, force_rows, steady_metrics, time_grid
 
 
 class HarmonicForce(ForceAt):
@@ -21,3 +21,8 @@ class HarmonicForce(ForceAt):
     def table(self, duration_s, base_dir="."):
         t = time_grid(duration_s, self.frequency_hz)
         return force_rows(t, self.amplitude * setup_sin_array(2 * math.pi * self.frequency_hz * t))
+
+    def load_metrics(self, t, response: LoadResponse, duration_s: float) -> dict:
+        """The steady attachment amplitude (:func:`granudamp.structures.loads.base.steady_metrics`)."""
+        return {"added_damping_ratio": None, "frequency_response": None,
+                **steady_metrics(t, response, self.frequency_hz, duration_s)}

@@ -9,7 +9,7 @@ from pydantic import Field
 
 from ...core.fpmath import setup_sin_array
 from ..response import sweep_response
-from .base import ForceAt, LoadResponse, force_rows, time_grid
+from .base import NO_STEADY, ForceAt, LoadResponse, force_rows, time_grid
 
 
 class SineSweep(ForceAt):
@@ -29,4 +29,4 @@ class SineSweep(ForceAt):
         """The frequency response of the sweep (:func:`granudamp.structures.response.sweep_response`)."""
         return {"added_damping_ratio": None,
                 "frequency_response": sweep_response(t, response.acceleration_m_s2, response.bare_acceleration_m_s2,
-                                                     self, duration_s)}
+                                                     self, duration_s), **NO_STEADY}
