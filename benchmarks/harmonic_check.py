@@ -10,7 +10,7 @@ amplitude at the same frequencies from the map alone.  The comparison is made
 at every frequency and at the coupled DEM's resonance (its largest mean), with
 the DEM's standard error over the seeds.
 
-    python3 benchmarks/harmonic_check.py run sdof_box [--work DIR] [--workers 2]   # the DEM, resumable
+    python3 benchmarks/harmonic_check.py run sdof_box [--work DIR] [--workers 2] [--only filling.seed=1,2]
     python3 benchmarks/harmonic_check.py compare                                   # check.json from stored data
 
 ``run`` copies the maps and the coupled rows (the columns the check reads) into
@@ -85,7 +85,7 @@ def _copy_soften(name: str, folder: Path) -> None:
         shutil.copytree(src, dst)
 
 
-def run(name: str, work: Path, workers: int, store: Path = STORED) -> None:
+def run(name: str, work: Path, workers: int, store: Path = STORED, only: list[str] = ()) -> None:
     """Run a check's maps and coupled stepped sine into ``work`` (resumable), then store what it reads in ``store``."""
     c = CHECKS[name]
     out = store / name
@@ -110,7 +110,7 @@ def run(name: str, work: Path, workers: int, store: Path = STORED) -> None:
     if c["soften"]:
         _copy_soften(c["soften"]["coupled"], folder)
     _granudamp("sweep", c["study"], "--workers", str(workers), "--quiet", "--no-plots", "--no-report",
-               "--out", str(folder))
+               "--out", str(folder), *[a for o in only for a in ("--only", o)])
     df = pd.read_parquet(folder / "results.parquet")
     df[[c["mass_key"], *STUDY_COLUMNS]].to_csv(out / "coupled_rows.csv", index=False)
 
@@ -178,12 +178,14 @@ def main(argv=None) -> int:
     r.add_argument("--work", type=Path, default=Path("harmonic_check_runs"),
                    help="folder of the maps and the coupled study (default ./harmonic_check_runs)")
     r.add_argument("--workers", type=int, default=2)
+    r.add_argument("--only", action="append", default=[], metavar="KEY=V1,V2",
+                   help="run only these points of the coupled study (granudamp sweep --only; repeatable)")
     r.add_argument("--store", type=Path, default=STORED,
                    help="where the maps and rows are stored (default docs/data/harmonic_check; compare reads there)")
     sub.add_parser("compare", help="docs/data/harmonic_check/check.json from the stored maps and rows")
     args = ap.parse_args(argv)
     if args.what == "run":
-        run(args.check, args.work.resolve(), args.workers, args.store.resolve())
+        run(args.check, args.work.resolve(), args.workers, args.store.resolve(), args.only)
         if args.store.resolve() != STORED:
             return 0
     data = compare()

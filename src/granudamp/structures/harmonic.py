@@ -33,7 +33,8 @@ from scipy import linalg, optimize
 
 from .base import Structure, StructureError
 
-#: M*(ω rad/s, X m) -> complex kg: the damper's apparent mass at the drive frequency and amplitude.
+#: M*(ω rad/s, X m) -> complex kg: the damper's apparent mass at the drive frequency and amplitude.  One with a
+#: true ``vectorized`` attribute also takes an array of amplitudes and gives the array of M* (the scan's fast path).
 ApparentMass = Callable[[float, float], complex]
 
 
@@ -131,7 +132,11 @@ def attachment_amplitudes(b: Bare, mstar: ApparentMass, x_lo_m: float, x_hi_m: f
     if not (0.0 < x_lo_m < x_hi_m):
         raise StructureError(f"amplitude range: need 0 < low < high, got [{x_lo_m}, {x_hi_m}] m")
     xs = np.geomspace(x_lo_m, x_hi_m, n_grid)
-    g = np.array([_balance(b, mstar, x) for x in xs])
+    if getattr(mstar, "vectorized", False):      # M* of a whole array of amplitudes at once (a map)
+        w = b.omega_rad_s
+        g = xs * np.abs(1.0 - w * w * mstar(w, xs) * b.h[b.attach_dof]) - abs(b.x0[b.attach_dof])
+    else:
+        g = np.array([_balance(b, mstar, x) for x in xs])
     roots = [float(xs[k]) for k in np.flatnonzero(g == 0.0)]
     for k in np.flatnonzero(g[:-1] * g[1:] < 0.0):
         roots.append(optimize.brentq(lambda x: _balance(b, mstar, x), xs[k], xs[k + 1], xtol=1e-300, rtol=1e-14))

@@ -212,7 +212,8 @@ def map_function(table):
 
     At each frequency of the map, M′ and M″ are interpolated linearly in log X; between
     frequencies, linearly in the frequency.  Outside the map's amplitudes or frequencies it
-    refuses (ValueError naming the value): it never extrapolates.
+    refuses (ValueError naming the value): it never extrapolates.  ``X`` may be an array of
+    amplitudes at one frequency (the function's ``vectorized`` attribute says so to the solver).
     """
     import bisect
 
@@ -220,20 +221,19 @@ def map_function(table):
     per = {}
     for f in freqs:
         g = table[table["frequency_hz"] == f].sort_values("amplitude_m")
-        per[f] = ([math.log(a) for a in g["amplitude_m"]], [float(v) for v in g["m_prime_kg"]],
-                  [float(v) for v in g["m_second_kg"]])
+        per[f] = (np.log(g["amplitude_m"].to_numpy(float)), g["m_prime_kg"].to_numpy(float),
+                  g["m_second_kg"].to_numpy(float))
 
-    def at(f_hz: float, x_m: float) -> complex:
+    def at(f_hz: float, x_m):
         lx, mp, ms = per[f_hz]
-        u = math.log(x_m)
-        if not (lx[0] <= u <= lx[-1]):
-            raise ValueError(f"amplitude {x_m:.4g} m is outside the map at {f_hz:g} Hz "
+        u = np.log(x_m)
+        if np.any(u < lx[0]) or np.any(u > lx[-1]):
+            bad = float(np.min(x_m) if np.any(u < lx[0]) else np.max(x_m))
+            raise ValueError(f"amplitude {bad:.4g} m is outside the map at {f_hz:g} Hz "
                              f"({math.exp(lx[0]):.4g} to {math.exp(lx[-1]):.4g} m)")
-        k = min(max(bisect.bisect_right(lx, u), 1), len(lx) - 1)
-        t = (u - lx[k - 1]) / (lx[k] - lx[k - 1]) if lx[k] > lx[k - 1] else 0.0
-        return complex(mp[k - 1] + t * (mp[k] - mp[k - 1]), -(ms[k - 1] + t * (ms[k] - ms[k - 1])))
+        return np.interp(u, lx, mp) - 1j * np.interp(u, lx, ms)
 
-    def mstar(w: float, x_m: float) -> complex:
+    def mstar(w: float, x_m):
         f = w / (2 * math.pi)
         # a frequency of the map given back through ω = 2π f may differ from it in its last bit
         f = freqs[0] if abs(f - freqs[0]) <= 1e-12 * freqs[0] else freqs[-1] if abs(f - freqs[-1]) <= 1e-12 * \
@@ -242,8 +242,11 @@ def map_function(table):
             raise ValueError(f"frequency {f:.6g} Hz is outside the map ({freqs[0]:g} to {freqs[-1]:g} Hz)")
         k = bisect.bisect_left(freqs, f)
         if freqs[k] == f:
-            return at(f, x_m)
-        f0, f1 = freqs[k - 1], freqs[k]
-        u = (f - f0) / (f1 - f0)
-        return (1 - u) * at(f0, x_m) + u * at(f1, x_m)
+            value = at(f, x_m)
+        else:
+            f0, f1 = freqs[k - 1], freqs[k]
+            u = (f - f0) / (f1 - f0)
+            value = (1 - u) * at(f0, x_m) + u * at(f1, x_m)
+        return complex(value) if np.ndim(value) == 0 else value
+    mstar.vectorized = True
     return mstar
