@@ -12,6 +12,7 @@ the DEM's standard error over the seeds.
 
     python3 benchmarks/harmonic_check.py run sdof_box [--work DIR] [--workers 2] [--only filling.seed=1,2]
     python3 benchmarks/harmonic_check.py compare                                   # check.json from stored data
+    python3 benchmarks/harmonic_check.py insitu RUN_FOLDER FREQUENCY_HZ               # M* in a coupled run
 
 ``run`` copies the maps and the coupled rows (the columns the check reads) into
 ``docs/data/harmonic_check/<check>/``; ``compare`` recomputes
@@ -57,7 +58,10 @@ CHECKS = {
         "coupled": "pipe_cantilever",
         "study": "benchmarks/harmonic_check/pipe_cantilever_coupled.toml",
         "mass_key": "filling.fill_rate", "masses": [0.6],
-        "grids": [None], "seeds": 3, "cycles": 6,     # None: chosen around the pipe's first mode (--around)
+        # None: chosen around the pipe's first mode (--around); then 0.9-1.25 mm, where the bed bounces with
+        # period 2 (its energy alternates from cycle to cycle) and M'' dips between the first grid's points
+        "grids": [None, ([0.0009, 0.001, 0.00111, 0.00125], [28.82, 30.95, 33.08, 33.53, 35.2])],
+        "seeds": 3, "cycles": 6,
         # the clamp at the pipe's tip: the map's motion along z, as the pipe moves; pipe_cantilever's settling
         "set": ["contact.stiffness_scale=0.003", "filling.settle_min_s=0.03", "filling.settle_max_s=0.05"],
         # the soften checks stored in docs/data/soften that allow ×0.003 (pipe_clamp's own recommends it,
@@ -170,6 +174,31 @@ def compare(store: Path = STORED) -> dict:
                        for r in compare_one(name, store)]}
 
 
+def in_situ(folder: Path, frequency_hz: float) -> dict:
+    """The damper's apparent mass in a coupled run, from its own time series (``timeseries.h5`` of ``granudamp run``).
+
+    The first harmonics of the particles' force on the container and of the container's displacement
+    along z, over the run's last quarter (least squares with a constant), give ``M* = F / (ω² X)``;
+    the residual of the displacement's fit over its amplitude says how harmonic the motion is.
+    """
+    import h5py
+
+    with h5py.File(folder / "timeseries.h5", "r") as f:
+        t = f["time_s"][:]
+        x = f["container/displacement_m"][:, 2]
+        force = f["container/force_from_particles_n"][:, 2]
+        m_p = float(np.sum(f["particles/mass_kg"][:]))
+    w = 2 * math.pi * frequency_hz
+    sel = t > t[-1] - 0.25 * (t[-1] - t[0])
+    a = np.column_stack([np.ones(sel.sum()), np.cos(w * t[sel]), np.sin(w * t[sel])])
+    cx, cf = (np.linalg.lstsq(a, v[sel], rcond=None)[0] for v in (x, force))
+    xh, fh = cx[1] - 1j * cx[2], cf[1] - 1j * cf[2]
+    mstar = fh / (w * w * xh)
+    resid = float(np.sqrt(np.mean((x[sel] - a @ cx) ** 2)) / abs(xh))
+    return {"amplitude_m": float(abs(xh)), "m_prime_kg": float(mstar.real), "m_second_kg": float(-mstar.imag),
+            "particle_mass_kg": m_p, "nonharmonic": resid}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -183,7 +212,16 @@ def main(argv=None) -> int:
     r.add_argument("--store", type=Path, default=STORED,
                    help="where the maps and rows are stored (default docs/data/harmonic_check; compare reads there)")
     sub.add_parser("compare", help="docs/data/harmonic_check/check.json from the stored maps and rows")
+    i = sub.add_parser("insitu", help="the damper's apparent mass in a coupled run folder, from its time series")
+    i.add_argument("folder", type=Path)
+    i.add_argument("frequency_hz", type=float)
     args = ap.parse_args(argv)
+    if args.what == "insitu":
+        d = in_situ(args.folder, args.frequency_hz)
+        print(f"X {d['amplitude_m']:.4g} m: M' {d['m_prime_kg'] / d['particle_mass_kg']:.3g} M_p, M'' "
+              f"{d['m_second_kg'] / d['particle_mass_kg']:.3g} M_p; the motion's residual off its first harmonic "
+              f"{100 * d['nonharmonic']:.1f} %")
+        return 0
     if args.what == "run":
         run(args.check, args.work.resolve(), args.workers, args.store.resolve(), args.only)
         if args.store.resolve() != STORED:

@@ -43,7 +43,8 @@ PAGES = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
 #: How the long commands are reduced, and why (every other command runs as written).
 REDUCED = {
     "run": "--set of SHORT_RUN appended (one counted cycle at 20 Hz, 20 ms of settling; 2 snapshots a cycle where "
-           "snapshots are asked for): the docs' runs take 30 s to minutes each",
+           "snapshots are asked for); a coupled case runs 20 ms of its structure's time: the docs' runs take 30 s to "
+           "minutes each",
     "compare-spm": "the same SHORT_RUN overrides for its DEM run",
     "characterize": "the SHORT_RUN overrides with 8 spheres, 2 seeds, one amplitude and frequency of the docs' "
                     "grid, 2 counted cycles, in this process: the docs' map is 18 points of seconds each",
@@ -179,6 +180,20 @@ def _parse(argv: list[str]) -> argparse.Namespace:
         raise AssertionError(f"granudamp {' '.join(argv)}: the parser refuses it (exit {exc.code})") from None
 
 
+def _coupled(case: str | None) -> bool:
+    """Whether a case (embedded name or file) carries a structure (no case, as with ``run --resume``: no)."""
+    from granudamp.case.load import load_case
+    from granudamp.core.errors import CaseError
+
+    if not case:
+        return False
+    try:
+        return load_case(case if "/" not in case or not (ROOT / case).is_file() else str(ROOT / case)).structure \
+            is not None
+    except CaseError:
+        return False
+
+
 def _option(argv: list[str], name: str) -> str | None:
     return argv[argv.index(name) + 1] if name in argv else None
 
@@ -227,7 +242,11 @@ class Runner:
     def reduce(self, args, argv: list[str]) -> list[str]:
         """The command in the form this test runs (``REDUCED``)."""
         cmd = args.command
-        if cmd in ("run", "compare-spm"):
+        if cmd == "run" and _coupled(args.case):
+            # a coupled case has no motion to shorten: 20 ms of its structure's time, 20 ms of settling
+            argv += [x for s in ("structure.duration_s=0.02", "structure.window_s=0.01", "filling.settle_max_s=0.02",
+                                 "filling.settle_min_s=0") for x in ("--set", s)]
+        elif cmd in ("run", "compare-spm"):
             sets = list(SHORT_RUN)
             if any(s.startswith("output.snapshots_per_cycle=") for s in args.overrides):
                 sets.append("output.snapshots_per_cycle=2")

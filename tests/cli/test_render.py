@@ -75,9 +75,9 @@ def test_render_bad_options(tiny_run, args, message):
 def test_report_of_a_folder_that_is_none_of_ours(tmp_path):
     res = run("report", str(tmp_path))
     assert res.returncode == 2
-    assert res.stderr.strip() == (f"granudamp: error: dir: {tmp_path} is not a run, study, validate, optimize or "
-                                  f"sensitivity folder of granudamp (no summary.json, study.json, validation.json, "
-                                  f"optimize.json, sensitivity.json)")
+    assert res.stderr.strip() == (f"granudamp: error: dir: {tmp_path} is not a run, study, validate, optimize, "
+                                  f"sensitivity or predict folder of granudamp (no summary.json, study.json, "
+                                  f"validation.json, optimize.json, sensitivity.json, predict.json)")
     res = run("report", str(tmp_path / "missing"))
     assert res.returncode == 2 and "is not a folder" in res.stderr
 

@@ -6,6 +6,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 PARENT = """
 import concurrent.futures as cf, multiprocessing, os, sys, time
 from granudamp.core.interrupt import die_with_parent
@@ -65,3 +67,27 @@ def test_workers_die_with_a_parent_killed_by_sigkill(tmp_path):
     while any(_alive(p) for p in pids) and time.time() - t0 < 10:
         time.sleep(0.1)
     assert not [p for p in pids if _alive(p)], "a worker outlived its parent"
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")     # ctypes' report of the drop
+def test_a_signal_dropped_inside_a_c_callback_still_stops_the_block():
+    """ctypes prints and drops an exception raised in a callback (Numba's cache hook does this when a signal
+    arrives while compiling): the block must still end in Interrupted, whatever the work does next."""
+    import ctypes
+
+    from granudamp.core.interrupt import Interrupted, immediate
+
+    callback = ctypes.CFUNCTYPE(None)(lambda: os.kill(os.getpid(), signal.SIGINT) or time.sleep(0.05))
+
+    def work_that_fails_after():
+        callback()                    # the signal's exception is raised and dropped in here
+        raise RuntimeError("no compiled object yet")
+
+    with pytest.raises(Interrupted) as info, immediate("while compiling the kernels"):
+        work_that_fails_after()
+    assert info.value.signal_name == "SIGINT" and isinstance(info.value.__cause__, RuntimeError)
+    with pytest.raises(Interrupted), immediate("while compiling the kernels"):
+        callback()                    # dropped, and the work goes on to its end
+    # without a signal the block leaves the work's own errors alone
+    with pytest.raises(RuntimeError), immediate("while compiling the kernels"):
+        raise RuntimeError("a real failure")

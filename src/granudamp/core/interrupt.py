@@ -70,20 +70,36 @@ def immediate(phase: str = ""):
 
     For work that may stop anywhere, such as compiling the kernels: the
     signal is answered as soon as the interpreter runs again (within a
-    second), not after the work.  A flag set before the block raises at its
-    start.  Outside the main thread the block changes nothing.
+    second), not after the work.  Where its exception is raised inside a C
+    callback, which drops it, the block still ends in :class:`Interrupted`:
+    whatever the work raised next, or at the block's end.  A flag set before
+    the block raises at its start.  Outside the main thread the block changes
+    nothing.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     check(None, phase)
+    fired: dict = {}
 
     def handler(signum, frame):
-        raise Interrupted(None, signal.Signals(signum).name, phase)
+        fired["name"] = signal.Signals(signum).name
+        raise Interrupted(None, fired["name"], phase)
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
+    except Interrupted:
+        raise
+    except BaseException as exc:
+        # the signal's exception raised inside a C callback (Numba's cache hook, under ctypes) is
+        # printed and dropped there, and the work then fails on its own: still the user's stop
+        if fired:
+            raise Interrupted(None, fired["name"], phase) from exc
+        raise
+    else:
+        if fired:        # dropped in a callback and the work went on to its end: the stop still holds
+            raise Interrupted(None, fired["name"], phase)
     finally:
         for s, h in old.items():
             signal.signal(s, h)
