@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 import math
 import os
@@ -601,9 +602,7 @@ def reread(claim: Claim, df, meta, grid) -> tuple[str, str] | None:
     if not claim.reading:
         return None
     metric, kind, value = claim.reading
-    other = Claim(claim.study, claim.seed, claim.shows, claim.axis, metric, kind, value, claim.tol, claim.at,
-                  claim.where, claim.by)
-    verdict, text = judge(other, df, meta, grid)
+    verdict, text = judge(dataclasses.replace(claim, metric=metric, kind=kind, value=value, reading=()), df, meta, grid)
     return verdict, f"by `{metric}`: {text}"
 
 
@@ -625,8 +624,7 @@ def _points_text(claim: Claim, rows) -> str:
         return ", ".join(f"{_fmt(y)} at {_fmt(x)}" for x, y in zip(d[claim.axis], d[claim.metric]))
     metric = claim.metric
     xs = sorted(rows[claim.axis].unique())
-    c = Claim(claim.study, claim.seed, claim.shows, claim.axis, metric, claim.kind)
-    se = point_se(c, rows, xs)
+    se = point_se(claim, rows, xs)
     means = [float(rows[_same(rows[claim.axis], x)][metric].mean()) for x in xs]
     starts = int(rows.groupby(claim.axis).size().min())
     return ", ".join(f"{_fmt(m)}" + (f" ± {se[i]:.2g}" if se is not None else "") + f" at {_fmt(x)}"

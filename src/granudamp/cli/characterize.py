@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from .common import add_set_option, fail, numbers, whole
+from .sweep import generated_study_command, run_with_lines
 
 NAME = "characterize"
 
@@ -52,8 +53,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     """Run the map's points (resumable), reduce them to the map, write it."""
-    from ..io.safety import output_lock
-    from ..studies import StudyError, check_results_folder, study_meta
+    from ..studies import StudyError
     from ..studies.characterize import characterize_study
 
     amps, freqs = args.amplitudes, args.frequencies
@@ -78,23 +78,14 @@ def run(args) -> int:
         study = characterize_study(args.case, amps, freqs, args.seeds, args.overrides, args.cycles)
     except StudyError as exc:
         return fail(str(exc))
-    out = args.out or Path("characterize") / study.name.removeprefix("characterize_")
-    try:
-        check_results_folder(out, study_meta(study))
-    except StudyError as exc:
-        return fail(str(exc))
-    with output_lock(Path(out).resolve()):   # a second map into the same folder is refused while one runs
-        return _run(args, study, out)
+    return generated_study_command(args, study, "characterize", "characterize_",
+                                   lambda study, out, log: _run(args, study, out, log))
 
 
-def _run(args, study, out: Path) -> int:
+def _run(args, study, out: Path, log) -> int:
     from ..studies import StudyError
     from ..studies.characterize import MAP_FILE, write_map
-    from .sweep import dry_run, run_with_lines
 
-    if args.dry_run:
-        return dry_run(study, out)
-    log = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
     try:
         df = run_with_lines(study, out, args, f"characterize {args.case}", log)
     except StudyError as exc:

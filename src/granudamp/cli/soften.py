@@ -14,11 +14,11 @@ stiffness allowing 2 standard errors, or says why none qualifies
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from ..analysis.softening import DEFAULT_SCALES, DEFAULT_TOL
 from .common import add_set_option, fail, numbers, whole
+from .sweep import generated_study_command, run_with_lines
 
 NAME = "soften"
 _SCALES = numbers(lambda v: 0.0 < v <= 1.0, "every scale must be in (0, 1]")
@@ -60,32 +60,21 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     """Run the check (resumable: finished runs are kept), judge it, print and write the table."""
-    from ..io.safety import output_lock
-    from ..studies import StudyError, check_results_folder, study_meta
+    from ..studies import StudyError
     from ..studies.soften import soften_study
 
     try:
         study = soften_study(args.case, args.scales, args.seeds, args.overrides, args.cycles)
     except StudyError as exc:
         return fail(str(exc))
-    out = args.out or Path("soften") / study.name.removeprefix("soften_")
-    try:
-        check_results_folder(out, study_meta(study))
-    except StudyError as exc:
-        return fail(str(exc))
-    with output_lock(Path(out).resolve()):   # a second check into the same folder is refused while one runs
-        return _run(args, study, out)
+    return generated_study_command(args, study, "soften", "soften_",
+                                   lambda study, out, log: _run(args, study, out, log))
 
 
-def _run(args, study, out: Path) -> int:
+def _run(args, study, out: Path, log) -> int:
+    from ..core import cache
     from ..studies import StudyError
     from ..studies.soften import write_check
-    from .sweep import dry_run, run_with_lines
-
-    if args.dry_run:
-        return dry_run(study, out)
-    log = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    from ..core import cache
 
     if not cache.is_compiled():    # compile here, once, so that no run's time (the speed-up) includes it
         from ..case.load import validate_case

@@ -104,6 +104,26 @@ def line_progress(log, heading: str, out: Path):
     return start, row
 
 
+def generated_study_command(args, study, default_root: str, prefix: str, body) -> int:
+    """What ``soften`` and ``characterize`` share around the study they build: its folder (``--out``, or
+    ``<default_root>/<study name less prefix>``), checked and locked while it runs, ``--dry-run``, and a
+    progress log (silent with ``--quiet``).  ``body(study, out, log)`` runs it and returns the exit code.
+    """
+    from ..io.safety import output_lock
+    from ..studies import StudyError, check_results_folder, study_meta
+
+    out = args.out or Path(default_root) / study.name.removeprefix(prefix)
+    try:
+        check_results_folder(out, study_meta(study))
+    except StudyError as exc:
+        return fail(str(exc))
+    with output_lock(Path(out).resolve()):   # a second command into the same folder is refused while one runs
+        if args.dry_run:
+            return dry_run(study, out)
+        log = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
+        return body(study, out, log)
+
+
 def run_with_lines(study, out: Path, args, heading: str, log):
     """Run a study's points (the scheduler's ``args.scheduler`` or ``args.workers`` local processes) with
     one progress line each: the runs of ``soften`` and ``characterize``.  Returns the whole table.

@@ -56,11 +56,8 @@ class LoadSpec(Strict):
         duration_s : float
             The run's duration, s.
         """
-        return {"added_damping_ratio": None, "frequency_response": None, **NO_STEADY}
-
-
-#: the steady-amplitude entries of a load that is not one harmonic
-NO_STEADY = {"steady_amplitude_m": None, "steady_amplitude_bare_m": None, "steady_amplitude_drift": None}
+        return {"added_damping_ratio": None, "frequency_response": None, "steady_amplitude_m": None,
+                "steady_amplitude_bare_m": None, "steady_amplitude_drift": None}
 
 
 def steady_metrics(t: np.ndarray, response: LoadResponse, frequency_hz: float, duration_s: float) -> dict:

@@ -52,5 +52,5 @@ class BaseHarmonic(LoadSpec):
 
     def load_metrics(self, t, response: LoadResponse, duration_s: float) -> dict:
         """The steady amplitude of the attachment's absolute displacement (base motion included)."""
-        return {"added_damping_ratio": None, "frequency_response": None,
+        return {**super().load_metrics(t, response, duration_s),
                 **steady_metrics(t, response, self.frequency_hz, duration_s)}

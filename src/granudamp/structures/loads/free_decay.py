@@ -9,7 +9,7 @@ from pydantic import Field
 
 from ...core.errors import CaseError
 from ..response import log_decrement_damping
-from .base import NO_STEADY, LoadResponse, LoadSpec, force_rows, time_grid
+from .base import LoadResponse, LoadSpec, force_rows, time_grid
 
 
 class FreeDecay(LoadSpec):
@@ -36,6 +36,6 @@ class FreeDecay(LoadSpec):
 
     def load_metrics(self, t, response: LoadResponse, duration_s: float) -> dict:
         """The damping ratio the damper adds: the log decrement at the attachment, less the reference's."""
-        return {"added_damping_ratio": (log_decrement_damping(t, response.attach_displacement_m)
-                                        - log_decrement_damping(t, response.bare_attach_displacement_m)),
-                "frequency_response": None, **NO_STEADY}
+        return {**super().load_metrics(t, response, duration_s),
+                "added_damping_ratio": (log_decrement_damping(t, response.attach_displacement_m)
+                                        - log_decrement_damping(t, response.bare_attach_displacement_m))}

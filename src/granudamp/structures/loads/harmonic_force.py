@@ -24,5 +24,5 @@ class HarmonicForce(ForceAt):
 
     def load_metrics(self, t, response: LoadResponse, duration_s: float) -> dict:
         """The steady attachment amplitude (:func:`granudamp.structures.loads.base.steady_metrics`)."""
-        return {"added_damping_ratio": None, "frequency_response": None,
+        return {**super().load_metrics(t, response, duration_s),
                 **steady_metrics(t, response, self.frequency_hz, duration_s)}

@@ -9,7 +9,7 @@ from pydantic import Field
 
 from ...core.fpmath import setup_sin_array
 from ..response import sweep_response
-from .base import NO_STEADY, ForceAt, LoadResponse, force_rows, time_grid
+from .base import ForceAt, LoadResponse, force_rows, time_grid
 
 
 class SineSweep(ForceAt):
@@ -27,6 +27,6 @@ class SineSweep(ForceAt):
 
     def load_metrics(self, t, response: LoadResponse, duration_s: float) -> dict:
         """The frequency response of the sweep (:func:`granudamp.structures.response.sweep_response`)."""
-        return {"added_damping_ratio": None,
+        return {**super().load_metrics(t, response, duration_s),
                 "frequency_response": sweep_response(t, response.acceleration_m_s2, response.bare_acceleration_m_s2,
-                                                     self, duration_s), **NO_STEADY}
+                                                     self, duration_s)}
