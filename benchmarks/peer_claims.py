@@ -3,7 +3,7 @@
 docs/make_studies.py judges each claim on granudamp's full-size rows, and, where
 granudamp differs from the seed, on LIGGGHTS's rows of the same study at the
 claim's decisive points (the seed's optimum and granudamp's, on the slices
-where granudamp differs), read the same way: ``docs/data/peer_studies/<study>/rows.csv``
+where granudamp differs), read the same way: ``docs/data/peer_studies/<study>/<source>.csv``
 (the study's axis columns, the claim's metrics, ``start``, ``cycles``, ``code``).
 This script writes those rows.
 
@@ -50,15 +50,18 @@ def _efficiency_per_joule(study: str, frequency_hz: float) -> float:
     return float(row["efficiency"] / row["energy_per_cycle_J"])
 
 
-def write_rows(study: str, rows: list[dict], meta: dict) -> Path:
-    """``docs/data/peer_studies/<study>/rows.csv`` and ``meta.json`` (the protocol and the command)."""
+def write_rows(study: str, source: str, rows: list[dict], meta: dict) -> Path:
+    """``docs/data/peer_studies/<study>/<source>.csv`` and ``<source>.json`` (the protocol and the command).
+
+    One pair per source (``trends``, ``ring``), so that one source's rerun leaves the other's rows.
+    """
     import pandas as pd
 
     folder = OUT / study
     folder.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(rows).to_csv(folder / "rows.csv", index=False)
-    (folder / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
-    return folder / "rows.csv"
+    pd.DataFrame(rows).to_csv(folder / f"{source}.csv", index=False)
+    (folder / f"{source}.json").write_text(json.dumps(meta, indent=1) + "\n")
+    return folder / f"{source}.csv"
 
 
 def trends() -> None:
@@ -81,19 +84,31 @@ def trends() -> None:
                 "command": f"{d['command']} && python3 benchmarks/peer_claims.py trends",
                 "efficiency": "energy per cycle over the peak kinetic energy of granudamp's row at the same point "
                               "(the same masses and motion)"}
-        print(write_rows(study, rows, meta))
+        print(write_rows(study, "trends", rows, meta))
 
 
 #: The decisive points of the ring claims granudamp differs on: per study, (slice, the axis's values): the seed's
 #: optimum and granudamp's.  ring_particle_count: at 2 Hz the seed's 40-60 spheres against granudamp's 80, at
 #: 5 Hz the seed's 60 against granudamp's 80 (3 % apart, inside one run's spread: hence the starts).
+AMPLITUDE = "motion.amplitude_m"
+E_PP = "contact.particle_particle.restitution"
+#: a ring study's decisive points: (the slice, the claim's axis, its values there)
 RING_POINTS = {
     "ring_particle_count": [({HZ: 2.0}, "filling.count", [60, 80]), ({HZ: 5.0}, "filling.count", [60, 80])],
+    # "above 1 Hz η falls as the amplitude grows" fails at 2 Hz; "at A = 500 mm the optimum is 1 Hz" (ours: 5)
+    "ring_amplitude_frequency": [({HZ: 2.0}, AMPLITUDE, [0.05, 0.1]), ({AMPLITUDE: 0.5}, HZ, [1.0, 5.0])],
+    # "η falls as the restitution rises, at every frequency" fails at 2 Hz
+    "ring_restitution": [({HZ: 2.0}, E_PP, [0.001, 1.0])],
 }
 
 
-def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float) -> dict:
-    """A copy of the peers' folder whose RC lattice is ``start`` (n spheres) and with a run ``RC_claim`` at f."""
+def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float, amplitude_m: float,
+               restitution_pp: float) -> dict:
+    """A copy of the peers' folder whose RC lattice is ``start`` (n spheres), with a run ``RC_claim`` at (A, f).
+
+    ``restitution_pp`` sets the particle-particle restitution only (the study's
+    axis), in ``liggghts/RC.in``'s pair table and in ``cases.py``.
+    """
     import re
     import shutil
 
@@ -107,8 +122,17 @@ def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float) 
                       flags=re.S)
     if n != 1:
         raise SystemExit(f"{cases}: RC's sphere count is not the expected 100")
-    text = text.replace('    "RC_f2": dict(', f'    "RC_claim": dict(family="RC", A=0.1, f={frequency_hz!r}),\n'
-                                           f'    "RC_f2": dict(', 1)
+    run = f'    "RC_claim": dict(family="RC", A={amplitude_m!r}, f={frequency_hz!r}),\n'
+    text = text.replace('    "RC_f2": dict(', run + '    "RC_f2": dict(', 1)
+    if restitution_pp != 0.2:
+        text, n = re.subn(r'("RC": dict\(.*?)pp=\(0\.2, ', rf"\g<1>pp=({restitution_pp!r}, ", text, count=1, flags=re.S)
+        inp = work / "liggghts" / "RC.in"
+        # the pair table's order is 11 12 21 22; type 1 is the spheres
+        lig, m = re.subn(r"^(fix m\d all property/global coefficientRestitution peratomtypepair 2) 0\.2 ",
+                         rf"\g<1> {restitution_pp!r} ", inp.read_text(), flags=re.M)
+        if n != 1 or m != 1:
+            raise SystemExit(f"{cases}, {inp}: RC's particle-particle restitution is not the expected 0.2")
+        inp.write_text(lig)
     cases.write_text(text)
     import importlib.util
 
@@ -118,24 +142,25 @@ def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float) 
     return mod.run_params("RC_claim")
 
 
-def _ring_liggghts(peers: Path, work: Path, start: np.ndarray, frequency_hz: float, cycles: int) -> dict:
-    """LIGGGHTS on the peers' RC (A 0.1 m) at ``frequency_hz`` from ``start``: the work of each cycle."""
+def _ring_liggghts(peers: Path, work: Path, start: np.ndarray, point: dict, cycles: int) -> dict:
+    """LIGGGHTS on the peers' RC at a study's ``point`` (its f, A, restitution) from ``start``: each cycle's work."""
     import os
     import subprocess
 
-    params = _ring_copy(peers, work, start, frequency_hz)
+    params = _ring_copy(peers, work, start, point[HZ], point.get(AMPLITUDE, 0.1), point.get(E_PP, 0.2))
     subprocess.run([str(work / "run_peer.sh"), "RC_claim", "liggghts", "--cycles", str(cycles), "--timeout", "7200"],
                    check=True, env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
     s = json.loads((work / "results" / f"RC_claim_liggghts_c{cycles}" / "summary.json").read_text())
     return {"work_per_cycle_J": s["W_per_cycle"], "wall_s": s["wall_s"], "dt_s": params["dt"]}
 
 
-def _ring_granudamp(start_file: Path, n: int, frequency_hz: float, cycles: int, dt_s: float) -> dict:
-    """granudamp's ring_cable (the exact annulus) from the same start, at the peers' step and settling."""
+def _ring_granudamp(start_file: Path, n: int, point: dict, cycles: int, dt_s: float) -> dict:
+    """granudamp's ring_cable (the exact annulus) at ``point`` from the same start, at the peers' step and settling."""
     from granudamp.case.load import load_case
     from granudamp.engine import simulate
 
-    case = load_case("ring_cable", [f"motion.frequency_hz={frequency_hz!r}", f"simulation.dt_s={dt_s!r}",
+    sets = [f"{k}={v!r}" for k, v in point.items() if k in (HZ, AMPLITUDE, E_PP)]
+    case = load_case("ring_cable", sets + [f"simulation.dt_s={dt_s!r}",
                                     "filling.settle_min_s=0.5", "filling.settle_max_s=0.5", f"filling.count={n}",
                                     "filling.layout=file", f"filling.positions_path={start_file}",
                                     "simulation.warmup_cycles=1", f"simulation.counted_cycles={cycles - 1}"])
@@ -176,12 +201,12 @@ def ring(study: str, peers: Path, starts: int, jitter_m: float) -> None:
                     full = moved_start(lattice, k, jitter_m)
                     start = full[np.round(np.linspace(0, len(full) - 1, n)).astype(int)]   # spread along the lattice
                     tag = "_".join(f"{v:g}" for v in params.values()) + f"_s{k}"
-                    lig = _ring_liggghts(peers, Path(tmp) / f"peers_{tag}", start, params[HZ], cycles)
+                    lig = _ring_liggghts(peers, Path(tmp) / f"peers_{tag}", start, params, cycles)
                     ours_start = start.copy()
                     ours_start[:, :3] += shift
                     f = Path(tmp) / f"start_{tag}.txt"
                     np.savetxt(f, ours_start, fmt="%.17e")
-                    gd = _ring_granudamp(f, n, params[HZ], cycles, lig["dt_s"])
+                    gd = _ring_granudamp(f, n, params, cycles, lig["dt_s"])
                     for code, res in (("liggghts", lig), ("granudamp", gd)):
                         w = res["work_per_cycle_J"][1:]          # the cycles after the warm-up one
                         e = float(np.mean(w))
@@ -189,15 +214,17 @@ def ring(study: str, peers: Path, starts: int, jitter_m: float) -> None:
                                      "efficiency": e * per_j, "cycles": len(w), "cycles_run": cycles,
                                      "wall_s": res.get("wall_s", res.get("loop_wall_s"))})
                     print(study, params, k, {r["code"]: round(r["efficiency"], 4) for r in rows[-2:]}, flush=True)
-    meta = {"protocol": f"the peers' RC (A 0.1 m, their mesh in LIGGGHTS, the exact annulus in granudamp, their dt) "
-                        f"at the study's frequency and count, 0.5 s settling, then as many cycles as granudamp's "
-                        f"study counted at the point; the energy per cycle is the mean container work after the "
-                        f"first; {starts} starts, the peers' lattice with each sphere moved by {jitter_m:g} m (the "
-                        f"spheres of a count below 100 spread evenly through the lattice's order)",
+    meta = {"protocol": f"the peers' RC (their mesh in LIGGGHTS, the exact annulus in granudamp, their dt) at the "
+                        f"study's point (its frequency and whichever of the amplitude, the sphere count and the "
+                        f"particle-particle restitution it sets; else RC's 0.1 m, 100 and 0.2), 0.5 s settling, "
+                        f"then as many cycles as granudamp's study counted at the point; the energy per cycle is "
+                        f"the mean container work after the first; {starts} starts, the peers' lattice with each "
+                        f"sphere moved by {jitter_m:g} m (the spheres of a count below 100 spread evenly through "
+                        f"the lattice's order)",
             "command": f"NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/peer_claims.py ring {study}"
                        + (f" --starts {starts}" if starts != 3 else ""),
             "efficiency": "energy per cycle over the peak kinetic energy of granudamp's row at the same point"}
-    print(write_rows(study, rows, meta))
+    print(write_rows(study, "ring", rows, meta))
 
 
 def main() -> int:

@@ -536,11 +536,12 @@ def _against(claim: Claim, ok, xs, ys) -> str:
 
 
 def read_peer(study: str, peers: Path = PEER_DATA):
-    """LIGGGHTS's stored rows of a study (``peers/<study>/rows.csv``: the axes, the metrics, ``start``), or None."""
+    """The peer's stored rows of a study, or None: every ``peers/<study>/<source>.csv`` (the axes, the metrics,
+    ``code``, ``start``), one per script that made them, together."""
     import pandas as pd
 
-    f = peers / study / "rows.csv"
-    return pd.read_csv(f) if f.is_file() else None
+    files = sorted((peers / study).glob("*.csv"))
+    return pd.concat([pd.read_csv(f) for f in files], ignore_index=True) if files else None
 
 
 def judge_peer(claim: Claim, peer, ours=None) -> tuple[str, str] | None:
@@ -614,7 +615,7 @@ _PEER_COLUMNS = {"code", "start", "cycles", "cycles_run", "wall_s", "energy_per_
 def _mean_over_starts(rows):
     """One row per point (the study's axis values): the mean of its starts, as a full-size row is one run."""
     axes = [c for c in rows.columns if c not in _PEER_COLUMNS]
-    return rows.groupby(axes, as_index=False).mean(numeric_only=True)
+    return rows.groupby(axes, as_index=False, dropna=False).mean(numeric_only=True)   # a source may lack an axis
 
 
 def _points_text(claim: Claim, rows) -> str:
