@@ -68,6 +68,18 @@ CHECKS = {
         # pipe_cantilever's ×0.001)
         "soften": {"map": "pipe_clamp", "coupled": "pipe_cantilever"},
     },
+    "cable_20hz": {
+        "damper": "ring_cable",
+        "coupled": "cable_ring_damper_20hz",
+        "study": "benchmarks/harmonic_check/cable_20hz_coupled.toml",
+        "mass_key": "filling.count", "masses": [100],
+        # chosen around the cable's 11th mode (--around): 17.1-20.2 Hz, 3.9-463 mm
+        "grids": [None],
+        "seeds": 3, "cycles": 6,
+        # the ring damper as the cable carries it (its settling)
+        "set": ["filling.settle_max_s=0.3"],
+        "soften": None,
+    },
 }
 #: the stepped sine's frequency step, Hz: every DEM frequency of a check is a multiple of it
 GRID_HZ = 0.05

@@ -9,6 +9,15 @@ This script writes those rows.
 
     python3 benchmarks/peer_claims.py trends      # ring_friction, ring_restitution at 5 Hz: from ring_trends_peers.json
     NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/peer_claims.py ring ring_particle_count [--starts 3]
+    NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/peer_claims.py ring ring_amplitude_frequency --code yade
+    NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/peer_claims.py clamp pipe_clamp_fill_rate [--starts 3]
+
+``ring STUDY --code yade`` runs YADE instead, at ``YADE_POINTS``: YADE's contact law
+counts its normal damping apart, so its rows carry the collision share, which
+LIGGGHTS's total does not break down.  ``clamp STUDY`` runs the whole pipe clamp
+(``CLAMP_POINTS``): its four cavities with their 3 mm radial walls as one mesh in
+LIGGGHTS (:func:`clamp_mesh`), ``sector_clamp`` in granudamp, both from
+pipe_clamp's own random placement and both softened by the study's scale (``clamp_scale``).
 
 ``trends`` turns the stored runs of ``benchmarks/ring_trends_peers.py`` (RC at
 5 Hz, A 0.1 m, from 3 moved copies of the peers' lattice) into the rows of the
@@ -100,6 +109,19 @@ RING_POINTS = {
     # "η falls as the restitution rises, at every frequency" fails at 2 Hz
     "ring_restitution": [({HZ: 2.0}, E_PP, [0.001, 1.0])],
 }
+#: YADE's points: "collisions take 60-90 % of the dissipation", judged at 20 Hz over the amplitude
+YADE_POINTS = {"ring_amplitude_frequency": [({HZ: 20.0}, AMPLITUDE, [0.1, 0.5])]}
+
+
+def decisive_points(points: list, ours):
+    """(the point's parameters, granudamp's study row there) for each of a study's decisive ``points``."""
+    for where, axis, values in points:
+        for value in values:
+            params = {**where, axis: value}
+            sel = ours
+            for key, v in params.items():
+                sel = sel[abs(sel[key] - v) < 1e-12]
+            yield params, sel.iloc[0]
 
 
 def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float, amplitude_m: float,
@@ -142,16 +164,26 @@ def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float, 
     return mod.run_params("RC_claim")
 
 
-def _ring_liggghts(peers: Path, work: Path, start: np.ndarray, point: dict, cycles: int) -> dict:
-    """LIGGGHTS on the peers' RC at a study's ``point`` (its f, A, restitution) from ``start``: each cycle's work."""
+def _ring_peer(peers: Path, work: Path, start: np.ndarray, point: dict, cycles: int, code: str = "liggghts") -> dict:
+    """LIGGGHTS (or YADE) on the peers' RC at a study's ``point`` (its f, A, restitution) from ``start``.
+
+    The work of each cycle after the first; for YADE also the collision share, its contact law's
+    normal damping over the law's whole dissipation over the same cycles (YADE does not track the
+    rolling law's plastic work, which granudamp's total includes).
+    """
     import os
     import subprocess
 
     params = _ring_copy(peers, work, start, point[HZ], point.get(AMPLITUDE, 0.1), point.get(E_PP, 0.2))
-    subprocess.run([str(work / "run_peer.sh"), "RC_claim", "liggghts", "--cycles", str(cycles), "--timeout", "7200"],
+    subprocess.run([str(work / "run_peer.sh"), "RC_claim", code, "--cycles", str(cycles), "--timeout", "7200"],
                    check=True, env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
-    s = json.loads((work / "results" / f"RC_claim_liggghts_c{cycles}" / "summary.json").read_text())
-    return {"work_per_cycle_J": s["W_per_cycle"], "wall_s": s["wall_s"], "dt_s": params["dt"]}
+    s = json.loads((work / "results" / f"RC_claim_{code}_c{cycles}" / "summary.json").read_text())
+    out = {"counted_work_J": s["W_per_cycle"][1:], "wall_s": s["wall_s"], "dt_s": params["dt"]}
+    if code == "yade":
+        counted = s["yade_energy"]["per_cycle"][1:]
+        out["collision_share"] = (sum(c["normDampDissip"] for c in counted)
+                                  / sum(c["law_dissip_total"] for c in counted))
+    return out
 
 
 def _ring_granudamp(start_file: Path, n: int, point: dict, cycles: int, dt_s: float) -> dict:
@@ -165,12 +197,18 @@ def _ring_granudamp(start_file: Path, n: int, point: dict, cycles: int, dt_s: fl
                                     "filling.layout=file", f"filling.positions_path={start_file}",
                                     "simulation.warmup_cycles=1", f"simulation.counted_cycles={cycles - 1}"])
     r = simulate(case)
-    return {"work_per_cycle_J": r.summary["work_per_cycle_J"], "collision_share": r.summary.get("collision_share"),
+    # the summary's cycles are the counted ones: those after the warm-up cycle
+    return {"counted_work_J": r.summary["work_per_cycle_J"], "collision_share": r.summary.get("collision_share"),
             "loop_wall_s": r.summary.get("loop_wall_s")}
 
 
-def ring(study: str, peers: Path, starts: int, jitter_m: float) -> None:
-    """LIGGGHTS and granudamp from the same starts at a ring study's decisive points; writes the peer rows."""
+def ring(study: str, peers: Path, starts: int, jitter_m: float, granudamp_only: bool = False,
+         code: str = "liggghts") -> None:
+    """LIGGGHTS (or YADE) and granudamp from the same starts at a ring study's decisive points; writes the rows.
+
+    ``granudamp_only`` runs granudamp's side again and keeps the stored peer rows.  YADE runs the
+    points of ``YADE_POINTS``: the claims on the collision share, which LIGGGHTS does not break down.
+    """
     import sys
     import tempfile
 
@@ -185,46 +223,295 @@ def ring(study: str, peers: Path, starts: int, jitter_m: float) -> None:
     lattice = np.loadtxt(peers / "geom" / "RC_particles.txt")
     shift = load_case("ring_cable_mesh").container.translate_m       # the annulus case's frame: the peers' + shift
     rows = []
+    source = "ring" if code == "liggghts" else f"ring_{code}"
+    if granudamp_only:
+        import pandas as pd
+
+        stored = pd.read_csv(OUT / study / f"{source}.csv")
+        stored = stored[stored["code"] == code]
     with tempfile.TemporaryDirectory(prefix="granudamp-peer-claims-") as tmp:
-        for where, axis, values in RING_POINTS[study]:
-            for value in values:
-                params = {**where, axis: value}
-                sel = ours
-                for k, v in params.items():
-                    sel = sel[abs(sel[k] - v) < 1e-12]
-                row = sel.iloc[0]
-                # counted as granudamp counted this point: to the end of its steady cycles
-                cycles = int(row["steady_first_cycle"] + row["steady_cycles"])
-                per_j = float(row["efficiency"] / row["energy_per_cycle_J"])
-                n = int(params.get("filling.count", 100))
-                for k in range(1, starts + 1):
-                    full = moved_start(lattice, k, jitter_m)
-                    start = full[np.round(np.linspace(0, len(full) - 1, n)).astype(int)]   # spread along the lattice
-                    tag = "_".join(f"{v:g}" for v in params.values()) + f"_s{k}"
-                    lig = _ring_liggghts(peers, Path(tmp) / f"peers_{tag}", start, params, cycles)
-                    ours_start = start.copy()
-                    ours_start[:, :3] += shift
-                    f = Path(tmp) / f"start_{tag}.txt"
-                    np.savetxt(f, ours_start, fmt="%.17e")
-                    gd = _ring_granudamp(f, n, params, cycles, lig["dt_s"])
-                    for code, res in (("liggghts", lig), ("granudamp", gd)):
-                        w = res["work_per_cycle_J"][1:]          # the cycles after the warm-up one
-                        e = float(np.mean(w))
-                        rows.append({"code": code, "start": k, **params, "energy_per_cycle_J": e,
-                                     "efficiency": e * per_j, "cycles": len(w), "cycles_run": cycles,
-                                     "wall_s": res.get("wall_s", res.get("loop_wall_s"))})
-                    print(study, params, k, {r["code"]: round(r["efficiency"], 4) for r in rows[-2:]}, flush=True)
-    meta = {"protocol": f"the peers' RC (their mesh in LIGGGHTS, the exact annulus in granudamp, their dt) at the "
-                        f"study's point (its frequency and whichever of the amplitude, the sphere count and the "
+        for params, row in decisive_points((RING_POINTS if code == "liggghts" else YADE_POINTS)[study], ours):
+            # counted as granudamp counted this point: to the end of its steady cycles
+            cycles = int(row["steady_first_cycle"] + row["steady_cycles"])
+            per_j = float(row["efficiency"] / row["energy_per_cycle_J"])
+            n = int(params.get("filling.count", 100))
+            for k in range(1, starts + 1):
+                full = moved_start(lattice, k, jitter_m)
+                start = full[np.round(np.linspace(0, len(full) - 1, n)).astype(int)]   # spread along the lattice
+                tag = "_".join(f"{v:g}" for v in params.values()) + f"_s{k}"
+                if granudamp_only:
+                    here = stored[stored["start"] == k]
+                    for key, v in params.items():
+                        here = here[abs(here[key] - v) < 1e-12]
+                    dt = _ring_copy(peers, Path(tmp) / f"peers_{tag}", start, params[HZ],
+                                    params.get(AMPLITUDE, 0.1), params.get(E_PP, 0.2))["dt"]
+                    lig = {**here.iloc[0].to_dict(), "dt_s": dt}
+                else:
+                    lig = _ring_peer(peers, Path(tmp) / f"peers_{tag}", start, params, cycles, code)
+                ours_start = start.copy()
+                ours_start[:, :3] += shift
+                f = Path(tmp) / f"start_{tag}.txt"
+                np.savetxt(f, ours_start, fmt="%.17e")
+                gd = _ring_granudamp(f, n, params, cycles, lig["dt_s"])
+                if granudamp_only:
+                    rows.append({c: v for c, v in lig.items() if c != "dt_s"})
+                for who, res in ((code, lig), ("granudamp", gd))[int(granudamp_only):]:
+                    w = res["counted_work_J"]                # the cycles after the warm-up one
+                    e = float(np.mean(w))
+                    rows.append({"code": who, "start": k, **params, "energy_per_cycle_J": e,
+                                 "efficiency": e * per_j, "cycles": len(w), "cycles_run": cycles,
+                                 "wall_s": res.get("wall_s", res.get("loop_wall_s")),
+                                 **({"collision_share": res.get("collision_share")} if code == "yade" else {})})
+                print(study, params, k, {r["code"]: (round(r["efficiency"], 4), r.get("collision_share"))
+                                         for r in rows[-2:]}, flush=True)
+    meta = {"protocol": f"the peers' RC (their mesh in {code.upper()}, the exact annulus in granudamp, their dt) at "
+                        f"the study's point (its frequency and whichever of the amplitude, the sphere count and the "
                         f"particle-particle restitution it sets; else RC's 0.1 m, 100 and 0.2), 0.5 s settling, "
                         f"then as many cycles as granudamp's study counted at the point; the energy per cycle is "
                         f"the mean container work after the first; {starts} starts, the peers' lattice with each "
                         f"sphere moved by {jitter_m:g} m (the spheres of a count below 100 spread evenly through "
                         f"the lattice's order)",
             "command": f"NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/peer_claims.py ring {study}"
-                       + (f" --starts {starts}" if starts != 3 else ""),
+                       + (f" --starts {starts}" if starts != 3 else "") + (" --code yade" if code == "yade" else ""),
             "efficiency": "energy per cycle over the peak kinetic energy of granudamp's row at the same point"}
-    print(write_rows(study, "ring", rows, meta))
+    if granudamp_only:
+        meta["granudamp_rows"] = (f"{meta['command']} --granudamp-only: granudamp's side run again from the same "
+                                  f"starts, the stored {code} rows kept")
+    if code == "yade":
+        meta["collision_share"] = ("YADE: its contact law's normal damping over the law's dissipation (normal and "
+                                   "shear damping, friction; YADE does not track the rolling law's plastic work) over "
+                                   "the cycles after the first; granudamp: its summary's collision_share")
+    print(write_rows(study, source, rows, meta))
+
+
+FILL = "filling.fill_rate"
+#: the pipe clamp's decisive points: the seed's optimum (60 %) against granudamp's (100 %); the restitution's and the
+#: friction's ends at the default fill, where granudamp's change is inside the claim's tolerance
+CLAMP_POINTS = {
+    "pipe_clamp_fill_rate": [({}, FILL, [0.6, 1.0])],
+    "pipe_clamp_fill_rate_horizontal": [({}, FILL, [0.6, 1.0])],
+    "pipe_clamp_restitution": [({FILL: 0.6}, E_PP, [0.15, 0.75])],
+    "pipe_clamp_friction": [({FILL: 0.6}, FRICTION, [0.15, 0.95])],
+}
+#: the studies shaken horizontally across the pipe (y), as [seed003] describes; the others along z
+CLAMP_HORIZONTAL = ("pipe_clamp_fill_rate_horizontal",)
+#: both codes soften the contacts by this (the scale pipe_clamp's stored soften check allows, shaken along z)
+CLAMP_SCALE = 0.003
+#: ... except where the study's own check allows less: shaken along y, pipe_clamp's check allows x0.01 only
+CLAMP_SCALES = {"pipe_clamp_fill_rate_horizontal": 0.01}
+
+
+def clamp_scale(study: str) -> float:
+    """The contact stiffness scale both codes run a pipe-clamp study's decisive points at."""
+    return CLAMP_SCALES.get(study, CLAMP_SCALE)
+CLAMP_SETTLE_S = 0.1
+
+
+def clamp_mesh(path: Path, shift_x_m: float, segments: int = 30) -> int:
+    """The pipe clamp's four cavities (``pipe_clamp``'s ``sector_clamp``, radial walls included) as one ASCII STL.
+
+    Each cavity is bounded by its two cylinders, its two end caps and its two side planes, each
+    ``radial_wall_m / 2`` from the radial line; ``segments`` per cavity along the angle (3 degrees:
+    a sagitta of 14 um on the outer wall), in the peers' frame (x from 0: the case's x plus
+    ``shift_x_m``).  The faces share their edges' vertices.  Returns the triangle count.
+    """
+    import math
+
+    import trimesh
+
+    from granudamp.case.load import load_case
+
+    c = load_case("pipe_clamp").container
+    ri, ro, half_l, h = c.inner_diameter_m / 2, c.outer_diameter_m / 2, c.length_m / 2, c.radial_wall_m / 2
+    nr, nx = 8, 8
+    radii = ri + (ro - ri) * np.linspace(0.0, 1.0, nr + 1)
+    xs = np.linspace(-half_l, half_l, nx + 1) + shift_x_m
+    u = np.linspace(0.0, 1.0, segments + 1)
+    verts, faces = [], []
+
+    def grid(points: np.ndarray) -> None:   # (a, b, 3): two triangles per cell
+        a, b, _ = points.shape
+        base = sum(len(v) for v in verts)
+        verts.append(points.reshape(-1, 3))
+        idx = base + np.arange(a * b).reshape(a, b)
+        for i in range(a - 1):
+            for j in range(b - 1):
+                faces.append((idx[i, j], idx[i + 1, j], idx[i + 1, j + 1]))
+                faces.append((idx[i, j], idx[i + 1, j + 1], idx[i, j + 1]))
+
+    def polar(x, r, th):
+        return np.stack(np.broadcast_arrays(x, r * np.cos(th), r * np.sin(th)), axis=-1)
+
+    for k in range(c.n_cavities):
+        t0 = math.radians(c.first_angle_deg) + k * 2 * math.pi / c.n_cavities
+        t1 = t0 + 2 * math.pi / c.n_cavities
+        def th(r, t0=t0, t1=t1):     # the cavity's angles at radius r (an array), the walls' half taken off
+            lo, hi = t0 + np.arcsin(h / r), t1 - np.arcsin(h / r)
+            return lo + u[None, :] * (hi - lo)
+
+        for r in (ri, ro):                                   # the cylinders: x by angle
+            grid(polar(xs[:, None], r, th(np.full((1, 1), r))))
+        for x in (xs[0], xs[-1]):                            # the end caps: radius by angle
+            grid(polar(x, radii[:, None], th(radii[:, None])))
+        for ang, sign in ((t0, 1.0), (t1, -1.0)):            # the side planes, h from the radial line
+            s = np.sqrt(radii ** 2 - h ** 2)
+            radial, normal = np.array([math.cos(ang), math.sin(ang)]), np.array([-math.sin(ang), math.cos(ang)])
+            yz = s[:, None] * radial + sign * h * normal     # (nr + 1, 2)
+            pts = np.stack(np.broadcast_arrays(xs[:, None], yz[None, :, 0], yz[None, :, 1]), axis=-1)
+            grid(pts)
+    mesh = trimesh.Trimesh(np.concatenate(verts), np.array(faces), process=True)
+    path.write_bytes(mesh.export(file_type="stl_ascii").encode())
+    return len(mesh.faces)
+
+
+def _clamp_copy(peers: Path, work: Path, start: np.ndarray, point: dict, shift_x_m: float, axis: int = 2,
+                scale: float = CLAMP_SCALE) -> dict:
+    """A copy of the peers' folder running the whole clamp (run ``PP_claim``) from ``start`` at ``point``.
+
+    The peers' one-cavity PP becomes ``pipe_clamp``: its mesh (:func:`clamp_mesh`), ``start``'s
+    spheres (n, 3; the case's frame), a domain around all four cavities, the point's amplitude,
+    frequency and particle-particle restitution and friction, both moduli times ``scale`` (the
+    step follows, by the peers' own rule), shaken along ``axis`` (1: y, 2: z).
+    """
+    import importlib.util
+    import math
+    import re
+    import shutil
+
+    from granudamp.case.load import load_case
+
+    case = load_case("pipe_clamp")
+    shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
+    geom = work / "geom"
+    clamp_mesh(geom / "PP_container.stl", shift_x_m)
+    pts = start + np.array([shift_x_m, 0.0, 0.0])
+    r = case.particles.radius_m
+    np.savetxt(geom / "PP_particles.txt", np.column_stack([pts, np.full(len(pts), r)]), fmt="%.12e")
+    (geom / "PP_particles.lig").write_text(f"# {len(pts)} spheres (benchmarks/peer_claims.py clamp)\n" + "".join(
+        f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in pts))
+    amplitude, frequency = point.get(AMPLITUDE, case.motion.amplitude_m), point.get(HZ, case.motion.frequency_hz)
+    e_pp = point.get(E_PP, case.contact.particle_particle.restitution)
+    mu_pp = point.get(FRICTION, case.contact.particle_particle.friction)
+    s = scale
+    inp = work / "liggghts" / "PP.in"
+    text = inp.read_text()
+    span = case.container.outer_diameter_m / 2 + amplitude + 0.004
+    subs = [(r"^region +domain block .*$", f"region       domain block -0.002 0.028 {-span!r} {span!r} {-span!r} "
+                                          f"{span!r} units box"),
+            (r"^(fix m1 all property/global youngsModulus peratomtype) 2\.0e11 6\.89e10$",
+             rf"\g<1> {2.0e11 * s!r} {6.89e10 * s!r}"),
+            (r"^(fix m3 all property/global coefficientRestitution peratomtypepair 2) 0\.45 ", rf"\g<1> {e_pp!r} "),
+            (r"^(fix m4 all property/global coefficientFriction peratomtypepair 2) 0\.15 ", rf"\g<1> {mu_pp!r} ")]
+    for pattern, repl in subs:
+        text, n = re.subn(pattern, repl, text, count=1, flags=re.M)
+        if n != 1:
+            raise SystemExit(f"{inp}: no line matches {pattern}")
+    inp.write_text(text)
+    cases = work / "cases.py"
+    text = cases.read_text()
+    block = re.search(r'    "PP": dict\(\n.*?\n    \),\n', text, flags=re.S)
+    soft = f"n={len(pts)}, part=dict(STEEL, E=STEEL['E'] * {s!r}), wall=dict(ALU, E=ALU['E'] * {s!r}),"
+    new = (block.group(0).replace("n=305, part=STEEL, wall=ALU,", soft)
+           .replace("pp=(0.45, 0.15, 0.15)", f"pp=({e_pp!r}, {mu_pp!r}, 0.15)")
+           .replace("th0=math.radians(225.0), th1=math.radians(315.0)", f"th0=0.0, th1={2 * math.pi!r}")
+           .replace("settle_time=0.10", f"settle_time={CLAMP_SETTLE_S!r}")
+           .replace("axis=2,", f"axis={axis},"))
+    if (new.count("dict(STEEL") != 1 or "th0=0.0" not in new or f"pp=({e_pp!r}" not in new
+            or f"axis={axis}," not in new):
+        raise SystemExit(f"{cases}: PP's family is not the expected one")
+    text = text.replace(block.group(0), new).replace(
+        '    "PP": dict(family="PP",', f'    "PP_claim": dict(family="PP", A={amplitude!r}, f={frequency!r}),\n'
+                                      f'    "PP": dict(family="PP",', 1)
+    cases.write_text(text)
+    spec = importlib.util.spec_from_file_location("peer_cases_copy", cases)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.run_params("PP_claim")
+
+
+def _clamp_granudamp(start_file: Path, n: int, point: dict, cycles: int, dt_s: float, axis: int = 2,
+                     scale: float = CLAMP_SCALE) -> dict:
+    """granudamp's pipe_clamp at ``point`` from the same start, softened as LIGGGHTS is, at its step and settling."""
+    from granudamp.case.load import load_case
+    from granudamp.engine import simulate
+
+    sets = [f"{k}={v!r}" for k, v in point.items() if k in (HZ, AMPLITUDE, E_PP, FRICTION)]
+    sets.append(f"motion.direction={[float(i == axis) for i in range(3)]!r}")
+    case = load_case("pipe_clamp", sets + [
+        "filling.fill_rate=", "filling.full_count=", f"filling.count={n}", "filling.layout=file",
+        f"filling.positions_path={start_file}", f"filling.settle_min_s={CLAMP_SETTLE_S!r}",
+        f"filling.settle_max_s={CLAMP_SETTLE_S!r}", f"contact.stiffness_scale={scale!r}",
+        f"simulation.dt_s={dt_s!r}", "simulation.warmup_cycles=1", f"simulation.counted_cycles={cycles - 1}"])
+    r = simulate(case)
+    # the summary's cycles are the counted ones: those after the warm-up cycle
+    return {"counted_work_J": r.summary["work_per_cycle_J"], "collision_share": r.summary.get("collision_share"),
+            "loop_wall_s": r.summary.get("loop_wall_s")}
+
+
+def clamp_start(point: dict, k: int) -> np.ndarray:
+    """pipe_clamp's own random placement at the point's fill with ``filling.seed = k``: (n, 3), the case's frame."""
+    from granudamp.case.build import build
+    from granudamp.case.load import load_case
+
+    fill = point.get(FILL)
+    case = load_case("pipe_clamp", [f"filling.seed={k}"] + ([f"filling.fill_rate={fill!r}"] if fill else []))
+    return np.asarray(build(case).positions_m, float)
+
+
+def clamp(study: str, peers: Path, starts: int) -> None:
+    """LIGGGHTS and granudamp from the same starts at a pipe-clamp study's decisive points; writes the peer rows."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    sys.path.insert(0, str(HERE / "docs"))
+    from make_studies import read_study
+
+    from granudamp.case.load import load_case
+
+    ours, _ = read_study(STUDIES / study)
+    shake = 1 if study in CLAMP_HORIZONTAL else 2          # the axis of the motion: y or z
+    shift = load_case("pipe_clamp").container.length_m / 2     # the peers' x runs from 0, the case's from -L/2
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="granudamp-peer-claims-") as tmp:
+        for params, row in decisive_points(CLAMP_POINTS[study], ours):
+            cycles = max(4, int(row["steady_first_cycle"] + row["steady_cycles"]))
+            for k in range(1, starts + 1):
+                start = clamp_start(params, k)
+                tag = "_".join(f"{v:g}" for v in params.values()) + f"_s{k}"
+                work = Path(tmp) / f"peers_{tag}"
+                lig_params = _clamp_copy(peers, work, start, params, shift, shake, clamp_scale(study))
+                subprocess.run([str(work / "run_peer.sh"), "PP_claim", "liggghts", "--cycles", str(cycles),
+                                "--timeout", "7200"], check=True,
+                               env={**os.environ, "PEERS_RESULTS": str(work / "results")},
+                               stdout=subprocess.DEVNULL)
+                s = json.loads((work / "results" / f"PP_claim_liggghts_c{cycles}" / "summary.json").read_text())
+                lig = {"counted_work_J": s["W_per_cycle"][1:], "wall_s": s["wall_s"],
+                       "n_outside": (s.get("containment") or {}).get("n_outside")}
+                f = Path(tmp) / f"start_{tag}.txt"
+                np.savetxt(f, start, fmt="%.17e")
+                gd = _clamp_granudamp(f, len(start), params, cycles, lig_params["dt"], shake,
+                                      clamp_scale(study))
+                for code, res in (("liggghts", lig), ("granudamp", gd)):
+                    w = res["counted_work_J"]                # the cycles after the warm-up one
+                    rows.append({"code": code, "start": k, **params, "energy_per_cycle_J": float(np.mean(w)),
+                                 "cycles": len(w), "cycles_run": cycles, "n_particles": len(start),
+                                 "collision_share": res.get("collision_share"),
+                                 "wall_s": res.get("wall_s", res.get("loop_wall_s"))})
+                print(study, params, k, {r["code"]: f"{r['energy_per_cycle_J']:.5g}" for r in rows[-2:]},
+                      "outside:", lig["n_outside"], flush=True)
+    check = "the soften check beside the study's rows" if study in CLAMP_SCALES else "pipe_clamp's own soften check"
+    meta = {"protocol": f"the whole pipe clamp (its four cavities with their radial walls as one mesh in LIGGGHTS, "
+                        f"sector_clamp in granudamp), shaken along {'yz'[shake - 1]}, at the study's point, from "
+                        f"pipe_clamp's own random placement (filling.seed = start), both codes with the moduli "
+                        f"times {clamp_scale(study):g} (the scale {check} allows) and the peers' "
+                        f"step for it, {CLAMP_SETTLE_S:g} s of settling, then as many cycles as granudamp's study "
+                        f"counted at the point (at least 4); the energy per cycle is the mean container work after "
+                        f"the first; {starts} starts",
+            "command": f"NUMBA_NUM_THREADS=1 nice -n 10 python3 benchmarks/peer_claims.py clamp {study}"
+                       + (f" --starts {starts}" if starts != 3 else "")}
+    print(write_rows(study, "clamp", rows, meta))
 
 
 def main() -> int:
@@ -236,11 +523,20 @@ def main() -> int:
     r.add_argument("--peers", type=Path, default=HERE / "peers", help="the peers' harness folder")
     r.add_argument("--starts", type=int, default=3, help="moved copies of the peers' lattice")
     r.add_argument("--jitter", type=float, default=1e-4, help="how far each sphere is moved, m")
+    r.add_argument("--granudamp-only", action="store_true", help="run granudamp's side again, keep the peer's rows")
+    r.add_argument("--code", choices=("liggghts", "yade"), default="liggghts",
+                   help="the peer code (yade: the collision-share points of YADE_POINTS)")
+    c = sub.add_parser("clamp", help="a pipe-clamp study's decisive points in LIGGGHTS and granudamp, same starts")
+    c.add_argument("study", choices=sorted(CLAMP_POINTS))
+    c.add_argument("--peers", type=Path, default=HERE / "peers", help="the peers' harness folder")
+    c.add_argument("--starts", type=int, default=3, help="random placements (filling.seed = 1, 2, ...)")
     a = ap.parse_args()
     if a.what == "trends":
         trends()
+    elif a.what == "ring":
+        ring(a.study, a.peers, a.starts, a.jitter, a.granudamp_only, a.code)
     else:
-        ring(a.study, a.peers, a.starts, a.jitter)
+        clamp(a.study, a.peers, a.starts)
     return 0
 
 

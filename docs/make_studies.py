@@ -87,6 +87,12 @@ class Claim:
     #: backs, (metric, kind, value): the particles' energy per cycle (the ledger closes to 1e-5), or the cable's motion
     reading: tuple = ()
     inconsistent: str = ""       # where the seed contradicts itself: the passage that says otherwise
+    #: the same study with its contacts softened by a checked scale (its soften check stored beside its rows): it
+    #: judges the claim where ``study``'s rows at full stiffness are incomplete, beside their paired difference
+    softened: str = ""
+    #: the same claim on another study that reads the seed another way (the other direction of shaking): judged
+    #: beside, in the reason column, never counted
+    alternative: tuple = ()      # (study, how it differs, in words)
 
     @property
     def sliced_axes(self) -> list[str]:
@@ -120,10 +126,10 @@ CLAIMS = [
           "efficiency", "argmax", 0.4, at=(HZ, 1.0)),
     Claim("ring_amplitude_frequency", "[thesis] §2.3.1", "collisions take 60-90 % of the dissipation (Fig. 2.10; "
           "judged at 20 Hz)", "motion.amplitude_m", "collision_share", "within", (0.6, 0.9), at=(HZ, 20.0),
-          reason="YADE's own breakdown on the peers' RC (their lattice start) gives 0.26 at 5 Hz and 0.32 at 20 Hz "
-                 "over cycles 7-10 (normal damping over its contact law's dissipation, in the peers' YADE "
-                 "runs RC_f5_c10 and RC_f20_c10 of granudamp validate --peers): friction and tangential "
-                 "damping take most of it in both codes"),
+          reason="YADE's share is its contact law's normal damping over the law's whole dissipation, on the peers' "
+                 "RC from the same starts: friction and tangential damping take most of it in both codes (the "
+                 "rolling law's plastic work, which YADE does not track, would lower YADE's share further); at "
+                 "0.5 m YADE's two starts differ widely, hence its standard error there"),
     Claim("ring_amplitude_frequency", "[thesis] §2.3.6", "at A = 50 mm the optimum frequency is 10 Hz",
           HZ, "efficiency", "argmax", 10.0, at=("motion.amplitude_m", 0.05)),
     Claim("ring_amplitude_frequency", "[thesis] §2.3.6", "at A = 500 mm the optimum frequency is 1 Hz",
@@ -171,12 +177,16 @@ CLAIMS = [
     Claim("ring_friction", "[thesis] §2.3.5", "the collision share of the dissipation falls as friction rises",
           MU_PP, "collision_share", "falls", by=ABOVE_1HZ),
     # [seed003]: the pipe clamp ("total energy dissipated" over a run of fixed length)
-    Claim("pipe_clamp_fill_rate", "[seed003] §3.4.1", "the energy dissipated peaks at a fill rate of 60 %",
-          FILL, E, "argmax", 0.6,
+    Claim("pipe_clamp_fill_rate_horizontal", "[seed003] §3.4.1", "the energy dissipated peaks at a fill rate of "
+          "60 % (shaken horizontally across the pipe, as the seed's §3.5.1 and §4 describe)",
+          FILL, E, "argmax", 0.6, alternative=("pipe_clamp_fill_rate", "shaken vertically"),
           note="the seed's 100 % (2030 spheres) is 90 % of the 2246 that pour into these cavities (docs/case-file.md):"
                " here its bed still has room for 216 more"),
     Claim("pipe_clamp_size", "[seed003] §3.4.2", "at each fill, the energy falls as the spheres grow",
-          "particles.radius_m", E, "falls", by=("fill_ratio_by_count", None)),
+          "particles.radius_m", E, "falls", by=("fill_ratio_by_count", None), softened="pipe_clamp_size_soft",
+          reason="at fill 0.3471 the rows at full stiffness rise too, from radius 1.25 to 2 mm; the scale changes "
+                 "most the beds of a few hundred large spheres (the paired change above), so the twin's verdict "
+                 "rests on the smaller spheres, where no full-stiffness row exists"),
     Claim("pipe_clamp_density", "[seed003] §3.4.3", "at each fill, denser spheres dissipate more",
           "particles.material.density_kg_m3", E, "rises", by=PP_FILLS),
     Claim("pipe_clamp_restitution", "[seed003] §3.4.4", "at each fill, the energy falls as the restitution rises",
@@ -185,8 +195,9 @@ CLAIMS = [
                  "rises, at each fill, and friction takes over the difference: the total hardly changes"),
     Claim("pipe_clamp_friction", "[seed003] §3.4.5", "the energy rises with friction (judged at each of the study's "
           "fills)", MU_PP, E, "rises", by=PP_FILLS),
-    Claim("pipe_clamp_cavities", "[seed003] §3.4.6", "at each fill, the energy peaks with 4 cavities",
-          "container.n_cavities", E, "argmax", 4, by=PP_FILLS,
+    Claim("pipe_clamp_cavities_horizontal", "[seed003] §3.4.6", "at each fill, the energy peaks with 4 cavities "
+          "(shaken horizontally across the pipe)", "container.n_cavities", E, "argmax", 4, by=PP_FILLS,
+          alternative=("pipe_clamp_cavities", "shaken vertically"),
           inconsistent="granudamp's energy is highest with 6 cavities at each fill, as the seed's own conclusion 3 has "
                  "it (the energy increases with the number of cavities)"),
     Claim("pipe_clamp_excitation", "[seed003] §3.5.1", "the energy dissipated in a given time rises with the frequency "
@@ -541,25 +552,44 @@ def read_peer(study: str, peers: Path = PEER_DATA):
     import pandas as pd
 
     files = sorted((peers / study).glob("*.csv"))
-    return pd.concat([pd.read_csv(f) for f in files], ignore_index=True) if files else None
+    return pd.concat([pd.read_csv(f).assign(source=f.stem) for f in files], ignore_index=True) if files else None
 
 
 def judge_peer(claim: Claim, peer, ours=None) -> tuple[str, str] | None:
-    """(verdict, what LIGGGHTS gives) on the peer's rows of the claim, read as granudamp's are; None where none.
+    """(verdict, what the peer gives) on the peer's rows of the claim, read as granudamp's are; None where none.
 
     The peer runs only the decisive points (the seed's optimum and granudamp's, on one or two of
     the claim's slices), so the claim is judged on the slices it has, over the points it has,
     each the mean over its starts, with its standard error.  With granudamp's rows ``ours``, a
     slice counts only where granudamp, on the peer's own points there, differs from the seed too:
-    the peer's agreement elsewhere decides nothing.  Rows of ``code`` granudamp (the same starts in
-    granudamp) are shown beside, never judged.
+    the peer's agreement elsewhere decides nothing.  Each source file's peer code (LIGGGHTS; YADE
+    for the collision share, which LIGGGHTS does not break down) is judged on the rows that have
+    the claim's metric; that source's rows of ``code`` granudamp (the same starts in granudamp)
+    are shown beside, never judged.
     """
     if peer is None or claim.axis not in peer or claim.metric not in peer and claim.metric not in DERIVED:
         return None
-    same_starts = peer[peer["code"] == "granudamp"] if "code" in peer else peer.iloc[:0]
-    peer = peer[peer["code"] == "liggghts"] if "code" in peer else peer
-    if any(axis not in peer for axis in claim.sliced_axes):
+    if "code" not in peer:
+        peer = peer.assign(code="liggghts")
+    if "source" not in peer:
+        peer = peer.assign(source="rows")
+    if claim.metric in peer:
+        peer = peer[peer[claim.metric].notna()]
+    parts = []
+    for (source, code), rows in peer[peer["code"] != "granudamp"].groupby(["source", "code"], sort=True):
+        same = peer[(peer["source"] == source) & (peer["code"] == "granudamp")]
+        got = _judge_peer_code(claim, rows, same, ours)
+        parts += [(v, verdict, text if code == "liggghts" else f"{code.upper()}: {text}") for v, verdict, text in got]
+    if not parts:
         return None
+    held = all(verdict == "agree" for _, verdict, _ in parts)
+    return ("agree" if held else "differ"), "; ".join(t for _, _, t in parts)
+
+
+def _judge_peer_code(claim: Claim, peer, same_starts, ours) -> list[tuple]:
+    """(slice value, verdict, text) for each decisive slice of one peer code's rows (:func:`judge_peer`)."""
+    if any(axis not in peer for axis in claim.sliced_axes):
+        return []
     sel = _select(claim, peer)
     same_starts = _select(claim, same_starts)
     slices = [(None, sel)]
@@ -574,7 +604,7 @@ def judge_peer(claim: Claim, peer, ours=None) -> tuple[str, str] | None:
         mine = _select(claim, ours[ours["status"] == "ok"] if "status" in ours else ours)
     parts = []
     for v, part in slices:
-        if part[claim.axis].nunique() < 2:
+        if part[claim.axis].nunique() < 2 and claim.kind not in SINGLE_POINT_KINDS:
             continue
         verdict, text = _judge_slice(claim, _mean_over_starts(part))
         if verdict == "untested":
@@ -592,10 +622,7 @@ def judge_peer(claim: Claim, peer, ours=None) -> tuple[str, str] | None:
         if len(ours_same) and claim.metric in ours_same:
             here += f"; granudamp from the same starts: {_points_text(claim, ours_same)}"
         parts.append((v, verdict, here))
-    if not parts:
-        return None
-    held = all(verdict == "agree" for _, verdict, _ in parts)
-    return ("agree" if held else "differ"), "; ".join(t for _, _, t in parts)
+    return parts
 
 
 def reread(claim: Claim, df, meta, grid) -> tuple[str, str] | None:
@@ -608,8 +635,10 @@ def reread(claim: Claim, df, meta, grid) -> tuple[str, str] | None:
 
 
 #: columns of a peer's rows that are not the study's axes
-_PEER_COLUMNS = {"code", "start", "cycles", "cycles_run", "wall_s", "energy_per_cycle_J", "efficiency",
-                 "collision_share"}
+_PEER_COLUMNS = {"code", "source", "start", "cycles", "cycles_run", "wall_s", "energy_per_cycle_J", "efficiency",
+                 "collision_share", "n_particles"}
+#: claim kinds a single point can judge (the others compare points)
+SINGLE_POINT_KINDS = ("below", "within", "near")
 
 
 def _mean_over_starts(rows):
@@ -651,17 +680,74 @@ def attribute(claim: Claim, verdict: str, peer_result, reading=None) -> str:
     return "differ: no second code yet"
 
 
+def stiffness_scales(df) -> list[float]:
+    """The contact stiffness scales of a study's rows (``case_json``), smallest first; [1.0] where none is set."""
+    import json as _json
+
+    if df is None or "case_json" not in df:
+        return [1.0]
+    return sorted({float(_json.loads(j).get("contact", {}).get("stiffness_scale", 1.0)) for j in df["case_json"]})
+
+
+def softened_note(df, study: str) -> str:
+    """'contacts ×s (`study`, ...): ' for a study whose contacts are softened, '' at full stiffness: never silent."""
+    scales = stiffness_scales(df)
+    if scales == [1.0]:
+        return ""
+    return f"contacts ×{'/'.join(f'{s:g}' for s in scales)} (`{study}`, its soften check beside it): "
+
+
+def softened_text(claim: Claim, full, soft) -> str:
+    """Where a claim is judged on its softened study: the scale, and what it changes on the points both have."""
+    scales = stiffness_scales(soft)
+    axes = [claim.axis] + [s[0] for s in (claim.at, claim.where, claim.by) if s]
+    ok = (lambda d: d[d["status"] == "ok"] if "status" in d else d)
+    both = ok(full)[axes + [claim.metric]].merge(ok(soft)[axes + [claim.metric]], on=axes, suffixes=("", "_soft"))
+    text = f"contacts ×{'/'.join(f'{s:g}' for s in sorted(scales))} (`{claim.softened}`, its soften check beside it)"
+    if len(both):
+        change = 100.0 * (both[f"{claim.metric}_soft"] / both[claim.metric] - 1.0)
+        text += (f"; on the {len(both)} points stored at full stiffness the scale changes it by "
+                 f"{change.min():+.1f} to {change.max():+.1f} % (median {change.median():+.1f} %)")
+    return text
+
+
+def alternative_text(claim: Claim, data: Path, peers: Path = PEER_DATA) -> str:
+    """The claim judged on its ``alternative`` study (another reading of the seed), with the second code's rows
+    there where they are stored; '' where it has none."""
+    if not claim.alternative:
+        return ""
+    study, how = claim.alternative
+    df, meta = read_study(data / study)
+    if df is None:
+        return ""
+    alt = dataclasses.replace(claim, study=study, alternative=())
+    verdict, gives = judge(alt, df, meta, study_design(meta))
+    text = f"{how} (`{study}`): {verdict}, {softened_note(df, study)}{gives}"
+    peer = judge_peer(alt, read_peer(study, peers), df) if verdict == "differ" else None
+    if peer is not None:
+        text += f"; LIGGGHTS from the same starts there: {peer[1]} ({attribute(alt, verdict, peer)})"
+    return text
+
+
 def claims_section(data: Path, peers: Path = PEER_DATA) -> tuple[str, str]:
     """(scoreboard, attribution table) as Markdown."""
     cache, lines, count = {}, [], dict.fromkeys(VERDICTS, 0)
-    lines += ["| study | seed | the seed shows | granudamp gives (full size) | LIGGGHTS gives (same starts), or the "
-              "exact argument | verdict | reason, where known |", "|---|---|---|---|---|---|---|"]
+    lines += ["| study | seed | the seed shows | granudamp gives (full size) | LIGGGHTS (or YADE, where named) gives "
+              "from the same starts, or the exact argument | verdict | reason, where known |",
+              "|---|---|---|---|---|---|---|"]
     for c in CLAIMS:
         if c.study not in cache:
             df, meta = read_study(data / c.study)
             cache[c.study] = (df, meta, study_design(meta) if df is not None else None, read_peer(c.study, peers))
         df, meta, grid, peer = cache[c.study]
         verdict, gives = judge(c, df, meta, grid)
+        gives = softened_note(df, c.study) + gives
+        if verdict == "untested" and c.softened:
+            soft = read_study(data / c.softened)
+            if soft[0] is not None:
+                v, g = judge(dataclasses.replace(c, study=c.softened), soft[0], soft[1], study_design(soft[1]))
+                if v != "untested":
+                    verdict, gives = v, f"{softened_text(c, df, soft[0])}: {g}"
         peer_result = judge_peer(c, peer, df) if verdict == "differ" else None
         reading = reread(c, df, meta, grid) if verdict == "differ" and peer_result is None else None
         final = attribute(c, verdict, peer_result, reading)
@@ -670,11 +756,12 @@ def claims_section(data: Path, peers: Path = PEER_DATA) -> tuple[str, str]:
         if reading is not None:
             second = f"no LIGGGHTS counterpart (coupled); {reading[1]}"
         reason = "; ".join(t for t in (c.reason if verdict == "differ" else "", c.inconsistent if verdict == "differ"
-                                       else "", c.note) if t)
+                                       else "", c.note, alternative_text(c, data, peers)) if t)
         lines.append(f"| `{c.study}` | {c.seed} | {c.shows} | {gives} | {second} | **{final}** | {reason} |")
     board = (f"**Scoreboard: of the seeds' {len(CLAIMS)} claims, " + ", ".join(
         f"{count[v]} {v}" for v in VERDICTS if count[v] or v in ("agree", "untested")) +
-        "** (judged at full size from the rows in `docs/data/studies/`, LIGGGHTS's in `docs/data/peer_studies/`).")
+        "** (judged at full size from the rows in `docs/data/studies/`, the second code's in "
+        "`docs/data/peer_studies/`).")
     return board, "\n".join(lines)
 
 

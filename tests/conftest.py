@@ -5,12 +5,20 @@ records ``git status`` (untracked and ignored files included) before the
 first test and fails the session if anything but caches changed by the end.
 """
 
+import signal
 import subprocess
 from pathlib import Path
 
 import pytest
 
 from support import STEEL
+
+# A job started in the background of a non-interactive shell (``pytest ... &``, nohup, some CI runners)
+# inherits SIGINT ignored, and so would every granudamp the tests start: Ctrl-C is then ignored, as
+# Unix means it to be, and the tests that send it see exit 0.  The suite's own handler is reset to
+# SIG_DFL in each child at exec, so the children answer SIGINT as a terminal's foreground job does.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 ROOT = Path(__file__).resolve().parents[1]
 #: What the tools leave in a checkout, all git-ignored: Python's and Numba's caches, pytest's, hypothesis's

@@ -230,6 +230,47 @@ def test_a_differing_claim_is_attributed_by_the_peer_at_its_decisive_points():
     assert ms.attribute(torn, "differ", both) == "seed inconsistent"
 
 
+def test_a_share_claim_goes_to_the_code_that_breaks_the_dissipation_down():
+    """LIGGGHTS's rows have no collision share: YADE's decide that claim, each code judged on its own rows."""
+    import pandas as pd
+
+    ms = _make_studies()
+    hz, amp = "motion.frequency_hz", "motion.amplitude_m"
+    claim = ms.Claim("s", "seed", "collisions take 60-90 %", amp, "collision_share", "within", (0.6, 0.9),
+                     at=(hz, 20.0))
+    ours = pd.DataFrame({hz: 20.0, amp: [0.1, 0.5], "status": "ok", "collision_share": [0.4, 0.43]})
+    assert ms.judge(claim, ours, {"n_points": 2})[0] == "differ"
+    lig = pd.DataFrame({"code": "liggghts", "source": "ring", "start": 1, hz: 20.0, amp: [0.1, 0.5],
+                        "efficiency": [1.0, 0.3], "collision_share": float("nan")})
+    assert ms.judge_peer(claim, lig, ours) is None                  # LIGGGHTS gives no share: no verdict
+    yade = pd.DataFrame({"code": ["yade"] * 2 + ["granudamp"] * 2, "source": "ring_yade", "start": 1,
+                         hz: 20.0, amp: [0.1, 0.5] * 2, "collision_share": [0.3, 0.35, 0.41, 0.44]})
+    got = ms.judge_peer(claim, pd.concat([lig, yade], ignore_index=True), ours)
+    assert got[0] == "differ" and got[1].startswith("YADE: ")
+    assert "granudamp from the same starts: 0.41 at 0.1, 0.44 at 0.5" in got[1]
+    assert ms.attribute(claim, "differ", got) == "differ: both codes"
+
+
+def test_an_incomplete_study_is_judged_on_its_softened_twin_with_the_paired_change(tmp_path):
+    """Where the full-stiffness rows are incomplete, the checked softened study judges, with what the scale changes."""
+    import json
+
+    import pandas as pd
+
+    ms = _make_studies()
+    r, fill = "particles.radius_m", "fill_ratio_by_count"
+    claim = ms.Claim("full", "seed", "falls with size", r, "energy_per_cycle_J", "falls", by=(fill, None),
+                     softened="soft")
+    soft_case = json.dumps({"contact": {"stiffness_scale": 0.003}})
+    full = pd.DataFrame({fill: 0.2, r: [0.001, 0.002], "status": "ok", "energy_per_cycle_J": [2.0, 1.0],
+                         "case_json": "{}"})
+    soft = pd.DataFrame({fill: 0.2, r: [0.0005, 0.001, 0.002], "status": "ok",
+                         "energy_per_cycle_J": [3.0, 1.9, 1.05], "case_json": soft_case})
+    text = ms.softened_text(claim, full, soft)
+    assert text == ("contacts ×0.003 (`soft`, its soften check beside it); on the 2 points stored at full "
+                    "stiffness the scale changes it by -5.0 to +5.0 % (median +0.0 %)")
+
+
 def test_make_studies_page_is_up_to_date():
     res = subprocess.run([sys.executable, str(ROOT / "docs" / "make_studies.py"), "--check"], capture_output=True,
                          text=True)

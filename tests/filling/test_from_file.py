@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 import granudamp
 from granudamp.case.build import build
@@ -59,6 +60,20 @@ def test_bad_positions_are_one_line_naming_the_key(tmp_path, rows, count, words)
     assert res.returncode == 2 and len(errors) == 1 and words in errors[0], res.stderr
     assert res.stderr.strip().splitlines()[-1] == errors[0] and "Traceback" not in res.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_a_dense_random_fill_granudamp_placed_reads_back_bitwise(tmp_path):
+    """The random layout's jammed fills (relaxed to its own 1e-3) start again from their file: the same spheres."""
+    placed = build(load_case("pipe_clamp", ["filling.fill_rate=1.0"]))     # 2030 spheres: jams, then relaxes
+    r = placed.model.radius_m[0]
+    gaps = [np.linalg.norm(placed.positions_m[i] - placed.positions_m[j])
+            for i, j in cKDTree(placed.positions_m).query_pairs(2 * r)]
+    assert 2 * r - min(gaps) > 1e-3 * r             # the relaxation leaves a little more than 1e-3 here
+    f = tmp_path / "placed.txt"
+    np.savetxt(f, placed.positions_m, fmt="%.17e")
+    again = build(load_case("pipe_clamp", ["filling.fill_rate=", "filling.full_count=", "filling.count=2030",
+                                           "filling.layout=file", f"filling.positions_path={f}"]))
+    assert np.array_equal(again.positions_m, placed.positions_m)
 
 
 def test_the_key_and_the_layout_go_together(tmp_path):

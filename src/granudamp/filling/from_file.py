@@ -5,9 +5,11 @@ of LIGGGHTS and YADE), a CAD export or an earlier run: a whitespace- or
 comma-separated text file of one sphere per row, ``x y z`` or ``x y z r``
 (m, container frame; ``#`` starts a comment).  Each sphere must lie in one of
 the case's cavities without overlapping its walls, and no two spheres may
-overlap, both to 1e-3 of a radius (the contact law would otherwise start with
-a stored elastic energy the ledger did not book).  A radius column must
-match the case's radii (``particles``).
+overlap, both to 2e-3 of a radius (the contact law would otherwise start with
+a stored elastic energy the ledger did not book).  That is twice the random
+layout's own tolerance (:mod:`.random`), so that a dense fill granudamp placed
+itself reads back (its last projection sweep can leave 1.01e-3).  A radius
+column must match the case's radii (``particles``).
 """
 
 from __future__ import annotations
@@ -22,8 +24,9 @@ from ..core.errors import first_line
 from ..geometry.containers.base import Container
 from .errors import FillError
 
-#: Overlap allowed at the start (with a wall or another sphere), as a fraction of the radius.
-OVERLAP_TOL = 1e-3
+#: Overlap allowed at the start (with a wall or another sphere), as a fraction of the radius: twice the random
+#: layout's 1e-3, which its last sweep meets only to the sweep's own measure
+OVERLAP_TOL = 2e-3
 
 
 def read_positions(path: Path, radii: np.ndarray, container: Container, chosen: list[int]

@@ -113,10 +113,16 @@ def damper_closure(quick: bool = True, progress=None, workers: int = 1) -> Probl
                       "difference is within 2 SE; the dt -> 0 value is Richardson's with the resolved order, "
                       "else with p = 1."))
     jobs = [(name, tuple(ov), seed, tuple(refs)) for name, ov, seeds, refs in cases.values() for seed in seeds]
+    # Fewer jobs than twice the workers leave processes idle behind the longest series: then each
+    # step is its own job.  Each settles the same bed at the case's own step (simulate_dt_series),
+    # so the numbers are bitwise those of the series; the settling is paid once per step instead.
+    split = workers > 1 and len(jobs) < 2 * workers
+    if split:
+        jobs = [(name, ov, seed, (k,)) for name, ov, seed, refs in jobs for k in refs]
     results = iter(run_jobs(jobs, workers, progress))
     labels, rel = [], []
     for label, (_name, _ov, seeds, refs) in cases.items():
-        runs = [next(results) for _ in seeds]
+        runs = [[next(results)[0] for _ in refs] if split else next(results) for _ in seeds]
         steps = []
         for i, k in enumerate(refs):
             per_seed = [r[i]["dissipated_J"] for r in runs]
