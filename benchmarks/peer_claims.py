@@ -100,14 +100,14 @@ def trends() -> None:
 #: optimum and granudamp's.  ring_particle_count: at 2 Hz the seed's 40-60 spheres against granudamp's 80, at
 #: 5 Hz the seed's 60 against granudamp's 80 (3 % apart, inside one run's spread: hence the starts).
 AMPLITUDE = "motion.amplitude_m"
-E_PP = "contact.particle_particle.restitution"
 #: a ring study's decisive points: (the slice, the claim's axis, its values there)
 RING_POINTS = {
     "ring_particle_count": [({HZ: 2.0}, "filling.count", [60, 80]), ({HZ: 5.0}, "filling.count", [60, 80])],
     # "above 1 Hz η falls as the amplitude grows" fails at 2 Hz; "at A = 500 mm the optimum is 1 Hz" (ours: 5)
     "ring_amplitude_frequency": [({HZ: 2.0}, AMPLITUDE, [0.05, 0.1]), ({AMPLITUDE: 0.5}, HZ, [1.0, 5.0])],
-    # "η falls as the restitution rises, at every frequency" fails at 2 Hz
-    "ring_restitution": [({HZ: 2.0}, E_PP, [0.001, 1.0])],
+    # "η falls as the restitution rises, at every frequency" fails at 2 Hz; from the study's 0.2, not its 0.001:
+    # LIGGGHTS refuses a restitution of 0.05 or less
+    "ring_restitution": [({HZ: 2.0}, RESTITUTION, [0.2, 1.0])],
 }
 #: YADE's points: "collisions take 60-90 % of the dissipation", judged at 20 Hz over the amplitude
 YADE_POINTS = {"ring_amplitude_frequency": [({HZ: 20.0}, AMPLITUDE, [0.1, 0.5])]}
@@ -174,7 +174,7 @@ def _ring_peer(peers: Path, work: Path, start: np.ndarray, point: dict, cycles: 
     import os
     import subprocess
 
-    params = _ring_copy(peers, work, start, point[HZ], point.get(AMPLITUDE, 0.1), point.get(E_PP, 0.2))
+    params = _ring_copy(peers, work, start, point[HZ], point.get(AMPLITUDE, 0.1), point.get(RESTITUTION, 0.2))
     subprocess.run([str(work / "run_peer.sh"), "RC_claim", code, "--cycles", str(cycles), "--timeout", "7200"],
                    check=True, env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
     s = json.loads((work / "results" / f"RC_claim_{code}_c{cycles}" / "summary.json").read_text())
@@ -191,7 +191,7 @@ def _ring_granudamp(start_file: Path, n: int, point: dict, cycles: int, dt_s: fl
     from granudamp.case.load import load_case
     from granudamp.engine import simulate
 
-    sets = [f"{k}={v!r}" for k, v in point.items() if k in (HZ, AMPLITUDE, E_PP)]
+    sets = [f"{k}={v!r}" for k, v in point.items() if k in (HZ, AMPLITUDE, RESTITUTION)]
     case = load_case("ring_cable", sets + [f"simulation.dt_s={dt_s!r}",
                                     "filling.settle_min_s=0.5", "filling.settle_max_s=0.5", f"filling.count={n}",
                                     "filling.layout=file", f"filling.positions_path={start_file}",
@@ -244,7 +244,7 @@ def ring(study: str, peers: Path, starts: int, jitter_m: float, granudamp_only: 
                     for key, v in params.items():
                         here = here[abs(here[key] - v) < 1e-12]
                     dt = _ring_copy(peers, Path(tmp) / f"peers_{tag}", start, params[HZ],
-                                    params.get(AMPLITUDE, 0.1), params.get(E_PP, 0.2))["dt"]
+                                    params.get(AMPLITUDE, 0.1), params.get(RESTITUTION, 0.2))["dt"]
                     lig = {**here.iloc[0].to_dict(), "dt_s": dt}
                 else:
                     lig = _ring_peer(peers, Path(tmp) / f"peers_{tag}", start, params, cycles, code)
@@ -290,7 +290,7 @@ FILL = "filling.fill_rate"
 CLAMP_POINTS = {
     "pipe_clamp_fill_rate": [({}, FILL, [0.6, 1.0])],
     "pipe_clamp_fill_rate_horizontal": [({}, FILL, [0.6, 1.0])],
-    "pipe_clamp_restitution": [({FILL: 0.6}, E_PP, [0.15, 0.75])],
+    "pipe_clamp_restitution": [({FILL: 0.6}, RESTITUTION, [0.15, 0.75])],
     "pipe_clamp_friction": [({FILL: 0.6}, FRICTION, [0.15, 0.95])],
 }
 #: the studies shaken horizontally across the pipe (y), as [seed003] describes; the others along z
@@ -390,7 +390,7 @@ def _clamp_copy(peers: Path, work: Path, start: np.ndarray, point: dict, shift_x
     (geom / "PP_particles.lig").write_text(f"# {len(pts)} spheres (benchmarks/peer_claims.py clamp)\n" + "".join(
         f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in pts))
     amplitude, frequency = point.get(AMPLITUDE, case.motion.amplitude_m), point.get(HZ, case.motion.frequency_hz)
-    e_pp = point.get(E_PP, case.contact.particle_particle.restitution)
+    e_pp = point.get(RESTITUTION, case.contact.particle_particle.restitution)
     mu_pp = point.get(FRICTION, case.contact.particle_particle.friction)
     s = scale
     inp = work / "liggghts" / "PP.in"
@@ -435,7 +435,7 @@ def _clamp_granudamp(start_file: Path, n: int, point: dict, cycles: int, dt_s: f
     from granudamp.case.load import load_case
     from granudamp.engine import simulate
 
-    sets = [f"{k}={v!r}" for k, v in point.items() if k in (HZ, AMPLITUDE, E_PP, FRICTION)]
+    sets = [f"{k}={v!r}" for k, v in point.items() if k in (HZ, AMPLITUDE, RESTITUTION, FRICTION)]
     sets.append(f"motion.direction={[float(i == axis) for i in range(3)]!r}")
     case = load_case("pipe_clamp", sets + [
         "filling.fill_rate=", "filling.full_count=", f"filling.count={n}", "filling.layout=file",

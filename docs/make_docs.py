@@ -433,6 +433,8 @@ def table_soften() -> str:
     """The soften checks stored under docs/data/soften/<case>/soften.json, one row per case and scale."""
     out = ["Each case's own `granudamp soften` check, `python3 -m granudamp soften CASE --seeds 3 --workers 1 --out "
            "docs/data/soften/<case>` at the case's own settings (`pipe_clamp` with `--scales 1,0.1,0.01,0.003,0.001`; "
+           "`pipe_clamp_horizontal`: `pipe_clamp` shaken across the pipe, `--set motion.direction=[0.0,1.0,0.0] "
+           "--scales 1,0.1,0.01,0.003`, the direction [seed003] describes; "
            "`floor_tile`, a grid that no seed changes, once per scale with `--cycles 8`); the rows and `soften.png` "
            "are beside each `soften.json`. Change and speed-up are against full stiffness, with two standard "
            "errors of the difference allowed beyond the 3 % tolerance.", "",

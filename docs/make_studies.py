@@ -699,11 +699,10 @@ def softened_note(df, study: str) -> str:
 
 def softened_text(claim: Claim, full, soft) -> str:
     """Where a claim is judged on its softened study: the scale, and what it changes on the points both have."""
-    scales = stiffness_scales(soft)
     axes = [claim.axis] + [s[0] for s in (claim.at, claim.where, claim.by) if s]
     ok = (lambda d: d[d["status"] == "ok"] if "status" in d else d)
     both = ok(full)[axes + [claim.metric]].merge(ok(soft)[axes + [claim.metric]], on=axes, suffixes=("", "_soft"))
-    text = f"contacts ×{'/'.join(f'{s:g}' for s in sorted(scales))} (`{claim.softened}`, its soften check beside it)"
+    text = softened_note(soft, claim.softened).removesuffix(": ")
     if len(both):
         change = 100.0 * (both[f"{claim.metric}_soft"] / both[claim.metric] - 1.0)
         text += (f"; on the {len(both)} points stored at full stiffness the scale changes it by "

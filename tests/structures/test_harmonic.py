@@ -168,3 +168,24 @@ def test_a_dashpot_adds_its_exact_modal_damping_ratio():
         .added_damping_ratio == 0.0
     assert mode_damping(_sdof(), frequency_sweep(_sdof(), np.linspace(11.0, 15.0, 51), np.array([F]), mstar,
                                                  1e-9, 1.0), mstar) == []
+
+
+def test_an_fe_export_of_a_structure_gives_its_own_response(tmp_path):
+    """``matrices`` (M, K from an FE code): pipe_cantilever's beam written to .npz and read back answers as the beam."""
+    from granudamp.case.load import load_case
+    from granudamp.structures.matrices import from_matrices
+
+    case = load_case("pipe_cantilever", ["structure.damping_ratio=0.02"])
+    beam = case.structure.structure(case.base_dir)
+    np.savez(tmp_path / "pipe.npz", M=beam.mass, K=beam.stiffness)
+    fe = from_matrices(tmp_path / "pipe.npz", beam.attach_dof, damping_ratio=0.02)
+    force = np.zeros(beam.n_dof)
+    force[beam.attach_dof] = 2.0
+    f1 = beam.natural_frequencies_hz(0.1, 1)[0]
+    freqs = np.linspace(0.8 * f1, 1.2 * f1, 60)
+
+    def mstar(w, x):          # a point mass and a dashpot: a linear damper of 40 g
+        return 0.04 - 1j * 0.5 / w
+    a, b = (frequency_sweep(s, freqs, force, mstar, 1e-9, 0.1, container_mass_kg=0.1) for s in (beam, fe))
+    assert np.allclose(a.up_m, b.up_m, rtol=1e-9, atol=0.0) and np.allclose(a.down_m, b.down_m, rtol=1e-9, atol=0.0)
+    assert fe.natural_frequencies_hz(0.1, 3) == pytest.approx(beam.natural_frequencies_hz(0.1, 3), rel=1e-12)
