@@ -73,8 +73,9 @@ CHECKS = {
         "coupled": "cable_ring_damper_20hz",
         "study": "benchmarks/harmonic_check/cable_20hz_coupled.toml",
         "mass_key": "filling.count", "masses": [100],
-        # chosen around the cable's 11th mode (--around): 17.1-20.2 Hz, 3.9-463 mm
-        "grids": [None],
+        # chosen around the cable's 11th mode (--around): 17.1-20.2 Hz, 3.9-463 mm; then up to 1.5 m, where the
+        # coupled runs go at 19 Hz
+        "grids": [None, ([0.7, 1.0, 1.5], [17.14, 17.91, 18.67, 19.43, 20.0, 20.2])],
         "seeds": 3, "cycles": 6,
         # the ring damper as the cable carries it (its settling)
         "set": ["filling.settle_max_s=0.3"],
@@ -136,7 +137,7 @@ def compare_one(name: str, store: Path = STORED) -> list[dict]:
     import pandas as pd
 
     from granudamp.case.load import load_case
-    from granudamp.studies.predict import predict
+    from granudamp.studies.predict import PredictError, predict
 
     c = CHECKS[name]
     rows = pd.read_csv(store / name / "coupled_rows.csv")
@@ -148,7 +149,18 @@ def compare_one(name: str, store: Path = STORED) -> list[dict]:
         freqs = sorted({float(f) for f in ok["load.frequency_hz"]})
         # one stepped sine through the DEM's frequencies, on a grid of GRID_HZ that holds every one of them
         steps = int(round((freqs[-1] - freqs[0]) / GRID_HZ)) + 1
-        dense = predict(case, table, (freqs[0], freqs[-1]), steps).data
+        m_p = float(table["particle_mass_kg"].iloc[0]) if "particle_mass_kg" in table.columns else math.nan
+        try:
+            dense = predict(case, table, (freqs[0], freqs[-1]), steps).data
+        except PredictError as exc:      # the balance has no answer inside the map: the row says where, and why
+            dem = [{"frequency_hz": f, "dem_m": float(ok[ok["load.frequency_hz"] == f]["steady_amplitude_m"].mean()),
+                    "max_drift": float(ok[ok["load.frequency_hz"] == f]["steady_amplitude_drift"].abs().max())}
+                   for f in freqs]
+            peak = max(dem, key=lambda r: r["dem_m"])
+            out.append({"check": name, "mass_key": c["mass_key"], "mass": mass, "particle_mass_kg": m_p,
+                        "load": float(load), "load_kind": case.load.type, "points": dem,
+                        "dem_peak_hz": peak["frequency_hz"], "dem_peak_m": peak["dem_m"], "failure": str(exc)})
+            continue
         grid = np.array(dense["frequency_hz"])
         per = []
         for f in freqs:
@@ -167,7 +179,6 @@ def compare_one(name: str, store: Path = STORED) -> list[dict]:
                         # the branch further from the DEM where the balance has two
                         "error": max(pred_up, pred_down, key=lambda x: abs(x - mean)) / mean - 1.0})
         peak = max(per, key=lambda r: r["dem_m"])
-        m_p = float(table["particle_mass_kg"].iloc[0]) if "particle_mass_kg" in table.columns else math.nan
         out.append({"check": name, "mass_key": c["mass_key"], "mass": mass, "particle_mass_kg": m_p,
                     "load": float(load), "load_kind": case.load.type, "points": per,
                     "dem_peak_hz": peak["frequency_hz"], "dem_peak_m": peak["dem_m"], "dem_peak_se_m": peak["dem_se_m"],
@@ -241,6 +252,10 @@ def main(argv=None) -> int:
     data = compare()
     (STORED / "check.json").write_text(json.dumps(data, indent=1) + "\n")
     for row in data["checks"]:
+        if "failure" in row:
+            print(f"{row['check']} {row['mass_key']}={row['mass']} load {row['load']:g}: DEM peak "
+                  f"{row['dem_peak_m']:.4g} m at {row['dem_peak_hz']:g} Hz; no prediction: {row['failure']}")
+            continue
         print(f"{row['check']} {row['mass_key']}={row['mass']} load {row['load']:g}: DEM peak "
               f"{row['dem_peak_m']:.4g} ± {row['dem_peak_se_m']:.2g} m at {row['dem_peak_hz']:g} Hz, predicted "
               f"{row['predicted_at_dem_peak_m']:.4g} m ({100 * row['peak_error']:+.1f} %); largest error "

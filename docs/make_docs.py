@@ -478,6 +478,11 @@ def table_harmonic_check() -> str:
         unit = "N" if r["load_kind"] != "base_harmonic" else "m/s² (base)"
         damper = f"`{r['mass_key']}` {r['mass']:g} ({1000 * r['particle_mass_kg']:.3g} g)"
         peak = next(p for p in r["points"] if p["frequency_hz"] == r["dem_peak_hz"])
+        drift = f"{100 * max(p['max_drift'] for p in r['points']):.1f} %"
+        if "failure" in r:           # no prediction inside the map: where, and why
+            out.append(f"| `{r['check']}` | {damper} | {r['load']:g} {unit} | {r['dem_peak_hz']:g} | "
+                       f"{r['dem_peak_m']:.4g} | – | {r['failure']} | | | | {drift} |")
+            continue
         out.append(f"| `{r['check']}` | {damper} | {r['load']:g} {unit} | {r['dem_peak_hz']:g} | "
                    f"{_pm(r['dem_peak_m'], r['dem_peak_se_m'])} | {r['predicted_at_dem_peak_m']:.4g} | "
                    f"{100 * r['peak_error']:+.1f} % | {200 * peak['dem_se_m'] / peak['dem_m']:.1f} % | "
