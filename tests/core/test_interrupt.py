@@ -71,8 +71,9 @@ def test_workers_die_with_a_parent_killed_by_sigkill(tmp_path):
 
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")     # ctypes' report of the drop
 def test_a_signal_dropped_inside_a_c_callback_still_stops_the_block():
-    """ctypes prints and drops an exception raised in a callback (Numba's cache hook does this when a signal
-    arrives while compiling): the block must still end in Interrupted, whatever the work does next."""
+    """ctypes drops an exception raised in a callback (Numba's cache hook does this when a signal arrives
+    while compiling): the block must still end in Interrupted, whatever the work does next, and the user
+    sees no traceback of the dropped one."""
     import ctypes
 
     from granudamp.core.interrupt import Interrupted, immediate
@@ -88,6 +89,14 @@ def test_a_signal_dropped_inside_a_c_callback_still_stops_the_block():
     assert info.value.signal_name == "SIGINT" and isinstance(info.value.__cause__, RuntimeError)
     with pytest.raises(Interrupted), immediate("while compiling the kernels"):
         callback()                    # dropped, and the work goes on to its end
+    # ctypes prints what it drops through sys.unraisablehook, which pytest replaces: look from a plain process
+    code = ("import ctypes, os, signal, time\n"
+            "from granudamp.core.interrupt import Interrupted, immediate\n"
+            "cb = ctypes.CFUNCTYPE(None)(lambda: os.kill(os.getpid(), signal.SIGINT) or time.sleep(0.05))\n"
+            "try:\n    with immediate('while compiling the kernels'):\n        cb()\n"
+            "except Interrupted:\n    print('stopped')\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.stdout.strip() == "stopped" and "Traceback" not in res.stderr, res.stderr
     # without a signal the block leaves the work's own errors alone
     with pytest.raises(RuntimeError), immediate("while compiling the kernels"):
         raise RuntimeError("a real failure")

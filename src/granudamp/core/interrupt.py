@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import sys
 import threading
 import time
 
@@ -87,6 +88,15 @@ def immediate(phase: str = ""):
         raise Interrupted(None, fired["name"], phase)
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    old_hook = sys.unraisablehook
+
+    def unraisable(info):
+        # ctypes prints the signal's exception it drops with a traceback: the user asked to stop, and the
+        # block ends in Interrupted below; anything else is printed as before
+        if not isinstance(info.exc_value, Interrupted):
+            old_hook(info)
+
+    sys.unraisablehook = unraisable
     try:
         yield
     except Interrupted:
@@ -101,6 +111,7 @@ def immediate(phase: str = ""):
         if fired:        # dropped in a callback and the work went on to its end: the stop still holds
             raise Interrupted(None, fired["name"], phase)
     finally:
+        sys.unraisablehook = old_hook
         for s, h in old.items():
             signal.signal(s, h)
 
