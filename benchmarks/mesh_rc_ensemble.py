@@ -68,6 +68,15 @@ def moved_start(lattice: np.ndarray, k: int, jitter_m: float) -> np.ndarray:
     return p
 
 
+def copy_harness(peers: Path, work: Path, family: str, spheres: np.ndarray) -> None:
+    """A copy of the peers' folder (without results) whose ``family`` starts from ``spheres`` (n, 4: x y z r, m)."""
+    shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
+    np.savetxt(work / "geom" / f"{family}_particles.txt", spheres, fmt="%.12e")
+    lines = [f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in spheres[:, :3]]
+    head = f"# {len(spheres)} spheres (benchmarks/{Path(__file__).name})\n"
+    (work / "geom" / f"{family}_particles.lig").write_text(head + "".join(lines))
+
+
 def liggghts(peers: Path, start: np.ndarray, work: Path, case: str = "RC_f20", cycles: int = 10,
              contact: tuple[float, float] | None = None) -> dict:
     """The harness's ``case --cycles cycles`` in a copy of the peers' folder whose RC lattice is ``start``.
@@ -76,11 +85,7 @@ def liggghts(peers: Path, start: np.ndarray, work: Path, case: str = "RC_f20", c
     the particle-wall values in the copy (``liggghts/RC.in`` and ``cases.py``),
     rolling friction unchanged; ``None`` keeps the peers' 0.2 and 0.5.
     """
-    shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
-    np.savetxt(work / "geom" / "RC_particles.txt", start, fmt="%.12e")
-    lines = [f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in start[:, :3]]
-    (work / "geom" / "RC_particles.lig").write_text(f"# {len(start)} spheres (benchmarks/mesh_rc_ensemble.py)\n"
-                                                    + "".join(lines))
+    copy_harness(peers, work, "RC", start)
     if contact is not None:
         set_rc_contact(work, *contact)
     tail = work / "liggghts" / "common_tail.lig"      # the final dump with the velocities too (columns after r)

@@ -124,6 +124,26 @@ def decisive_points(points: list, ours):
             yield params, sel.iloc[0]
 
 
+def _run_params(cases: Path, run: str) -> dict:
+    """The harness's resolved ``run`` (its step, steps per cycle, ...) from a copy's ``cases.py``."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("peer_cases_copy", cases)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.run_params(run)
+
+
+def _run_harness(work: Path, run: str, code: str, cycles: int) -> dict:
+    """Run ``run`` in ``code`` through a copy's ``run_peer.sh``; its ``summary.json``."""
+    import os
+    import subprocess
+
+    subprocess.run([str(work / "run_peer.sh"), run, code, "--cycles", str(cycles), "--timeout", "7200"],
+                   check=True, env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
+    return json.loads((work / "results" / f"{run}_{code}_c{cycles}" / "summary.json").read_text())
+
+
 def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float, amplitude_m: float,
                restitution_pp: float) -> dict:
     """A copy of the peers' folder whose RC lattice is ``start`` (n spheres), with a run ``RC_claim`` at (A, f).
@@ -132,13 +152,10 @@ def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float, 
     axis), in ``liggghts/RC.in``'s pair table and in ``cases.py``.
     """
     import re
-    import shutil
 
-    shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
-    np.savetxt(work / "geom" / "RC_particles.txt", start, fmt="%.12e")
-    lines = [f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in start[:, :3]]
-    (work / "geom" / "RC_particles.lig").write_text(f"# {len(start)} spheres (benchmarks/peer_claims.py)\n"
-                                                    + "".join(lines))
+    from mesh_rc_ensemble import copy_harness
+
+    copy_harness(peers, work, "RC", start)
     cases = work / "cases.py"
     text, n = re.subn(r'("RC": dict\(.*?R=0\.02, )n=100,', rf"\g<1>n={len(start)},", cases.read_text(), count=1,
                       flags=re.S)
@@ -156,12 +173,7 @@ def _ring_copy(peers: Path, work: Path, start: np.ndarray, frequency_hz: float, 
             raise SystemExit(f"{cases}, {inp}: RC's particle-particle restitution is not the expected 0.2")
         inp.write_text(lig)
     cases.write_text(text)
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("peer_cases_copy", cases)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod.run_params("RC_claim")
+    return _run_params(cases, "RC_claim")
 
 
 def _ring_peer(peers: Path, work: Path, start: np.ndarray, point: dict, cycles: int, code: str = "liggghts") -> dict:
@@ -171,13 +183,8 @@ def _ring_peer(peers: Path, work: Path, start: np.ndarray, point: dict, cycles: 
     normal damping over the law's whole dissipation over the same cycles (YADE does not track the
     rolling law's plastic work, which granudamp's total includes).
     """
-    import os
-    import subprocess
-
     params = _ring_copy(peers, work, start, point[HZ], point.get(AMPLITUDE, 0.1), point.get(RESTITUTION, 0.2))
-    subprocess.run([str(work / "run_peer.sh"), "RC_claim", code, "--cycles", str(cycles), "--timeout", "7200"],
-                   check=True, env={**os.environ, "PEERS_RESULTS": str(work / "results")}, stdout=subprocess.DEVNULL)
-    s = json.loads((work / "results" / f"RC_claim_{code}_c{cycles}" / "summary.json").read_text())
+    s = _run_harness(work, "RC_claim", code, cycles)
     out = {"counted_work_J": s["W_per_cycle"][1:], "wall_s": s["wall_s"], "dt_s": params["dt"]}
     if code == "yade":
         counted = s["yade_energy"]["per_cycle"][1:]
@@ -373,22 +380,17 @@ def _clamp_copy(peers: Path, work: Path, start: np.ndarray, point: dict, shift_x
     frequency and particle-particle restitution and friction, both moduli times ``scale`` (the
     step follows, by the peers' own rule), shaken along ``axis`` (1: y, 2: z).
     """
-    import importlib.util
     import math
     import re
-    import shutil
+
+    from mesh_rc_ensemble import copy_harness
 
     from granudamp.case.load import load_case
 
     case = load_case("pipe_clamp")
-    shutil.copytree(peers, work, ignore=shutil.ignore_patterns("results"))
-    geom = work / "geom"
-    clamp_mesh(geom / "PP_container.stl", shift_x_m)
     pts = start + np.array([shift_x_m, 0.0, 0.0])
-    r = case.particles.radius_m
-    np.savetxt(geom / "PP_particles.txt", np.column_stack([pts, np.full(len(pts), r)]), fmt="%.12e")
-    (geom / "PP_particles.lig").write_text(f"# {len(pts)} spheres (benchmarks/peer_claims.py clamp)\n" + "".join(
-        f"create_atoms 1 single {x:.12e} {y:.12e} {z:.12e} units box\n" for x, y, z in pts))
+    copy_harness(peers, work, "PP", np.column_stack([pts, np.full(len(pts), case.particles.radius_m)]))
+    clamp_mesh(work / "geom" / "PP_container.stl", shift_x_m)
     amplitude, frequency = point.get(AMPLITUDE, case.motion.amplitude_m), point.get(HZ, case.motion.frequency_hz)
     e_pp = point.get(RESTITUTION, case.contact.particle_particle.restitution)
     mu_pp = point.get(FRICTION, case.contact.particle_particle.friction)
@@ -423,10 +425,7 @@ def _clamp_copy(peers: Path, work: Path, start: np.ndarray, point: dict, shift_x
         '    "PP": dict(family="PP",', f'    "PP_claim": dict(family="PP", A={amplitude!r}, f={frequency!r}),\n'
                                       f'    "PP": dict(family="PP",', 1)
     cases.write_text(text)
-    spec = importlib.util.spec_from_file_location("peer_cases_copy", cases)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod.run_params("PP_claim")
+    return _run_params(cases, "PP_claim")
 
 
 def _clamp_granudamp(start_file: Path, n: int, point: dict, cycles: int, dt_s: float, axis: int = 2,
@@ -460,8 +459,6 @@ def clamp_start(point: dict, k: int) -> np.ndarray:
 
 def clamp(study: str, peers: Path, starts: int) -> None:
     """LIGGGHTS and granudamp from the same starts at a pipe-clamp study's decisive points; writes the peer rows."""
-    import os
-    import subprocess
     import sys
     import tempfile
 
@@ -482,11 +479,7 @@ def clamp(study: str, peers: Path, starts: int) -> None:
                 tag = "_".join(f"{v:g}" for v in params.values()) + f"_s{k}"
                 work = Path(tmp) / f"peers_{tag}"
                 lig_params = _clamp_copy(peers, work, start, params, shift, shake, clamp_scale(study))
-                subprocess.run([str(work / "run_peer.sh"), "PP_claim", "liggghts", "--cycles", str(cycles),
-                                "--timeout", "7200"], check=True,
-                               env={**os.environ, "PEERS_RESULTS": str(work / "results")},
-                               stdout=subprocess.DEVNULL)
-                s = json.loads((work / "results" / f"PP_claim_liggghts_c{cycles}" / "summary.json").read_text())
+                s = _run_harness(work, "PP_claim", "liggghts", cycles)
                 lig = {"counted_work_J": s["W_per_cycle"][1:], "wall_s": s["wall_s"],
                        "n_outside": (s.get("containment") or {}).get("n_outside")}
                 f = Path(tmp) / f"start_{tag}.txt"
