@@ -280,7 +280,10 @@ CLAIMS = [
           inconsistent="the seed's own Fig. 7(b) gives 0.73 and the thesis 0.725 for this same configuration"),
     Claim("cable_time_1hz", "[seed001] Fig. 4", "at 1 Hz the response falls below 0.7 after 1 s (0.40 at 4.2 s); "
           "whole run here, both tensions", "structure.tension_n", "normalized_response", "below", 0.7,
-          reason="at 1 Hz the midspan accelerates at about 1 g: the spheres barely lift off (docs/coupling.md)"),
+          reading=("displacement_normalized_response", "below", 0.7),
+          reason="no second code runs the coupled cable; at 1 Hz the midspan accelerates at about 1 g and the "
+                 "spheres barely lift off (docs/coupling.md): the cable's own motion, which its exact string modes "
+                 "carry, stays within 3 % of the bare cable's (the reading beside)"),
 ]
 
 
@@ -741,13 +744,14 @@ def claims_section(data: Path, peers: Path = PEER_DATA) -> tuple[str, str]:
         df, meta, grid, peer = cache[c.study]
         verdict, gives = judge(c, df, meta, grid)
         gives = softened_note(df, c.study) + gives
+        ours = df                        # the rows the verdict stands on: the peer's slices are read beside them
         if verdict == "untested" and c.softened:
             soft = read_study(data / c.softened)
             if soft[0] is not None:
                 v, g = judge(dataclasses.replace(c, study=c.softened), soft[0], soft[1], study_design(soft[1]))
                 if v != "untested":
-                    verdict, gives = v, f"{softened_text(c, df, soft[0])}: {g}"
-        peer_result = judge_peer(c, peer, df) if verdict == "differ" else None
+                    verdict, gives, ours = v, f"{softened_text(c, df, soft[0])}: {g}", soft[0]
+        peer_result = judge_peer(c, peer, ours) if verdict == "differ" else None
         reading = reread(c, df, meta, grid) if verdict == "differ" and peer_result is None else None
         final = attribute(c, verdict, peer_result, reading)
         count[final] += 1

@@ -5,8 +5,11 @@ records ``git status`` (untracked and ignored files included) before the
 first test and fails the session if anything but caches changed by the end.
 """
 
+import os
 import signal
 import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -44,6 +47,55 @@ def checkout_status(root: Path = ROOT) -> list[str] | None:
     return sorted(line for line in res.stdout.splitlines()
                   if not any(c in line for c in CACHES) and not line.endswith(CACHE_SUFFIXES)
                   and ".egg-info/" not in line)
+
+
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto``: one worker more than the cores, at most 4.
+
+    Many tests wait on processes of their own (a signal sent mid-run, a killed runner, a browser),
+    so one more worker than the cores (CI has 2) keeps both busy.
+    """
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(2, min(4, cores + 1))
+
+
+def pytest_configure(config):
+    """With workers, compile the kernels once here, before they start, where this source has no cache yet.
+
+    Otherwise every worker compiles the same kernels at once at the start (a fresh CI machine),
+    each slower for the others.  One short coupled run of the cable compiles both loops, the
+    coupled one and the prescribed-motion one its settling uses; the workers load them from the
+    cache (:mod:`granudamp.core.cache`).
+    """
+    if hasattr(config, "workerinput") or config.getoption("numprocesses", None) in (None, 0, "0"):
+        return
+    from granudamp.core import cache
+
+    if cache.is_compiled():
+        return
+    with tempfile.TemporaryDirectory(prefix="granudamp-compile-") as tmp:
+        subprocess.run([sys.executable, "-m", "granudamp", "run", "cable_ring_damper", "--out", str(Path(tmp) / "c"),
+                        "--quiet", "--no-report", "--set", "structure.duration_s=0.02", "--set",
+                        "structure.window_s=0.01", "--set", "filling.settle_max_s=0.02", "--set",
+                        "filling.settle_min_s=0"], capture_output=True, timeout=1800, check=False)
+
+
+#: the files that take longest (seconds on CI's 2 cores, measured): the workers take them first, so that
+#: none is left running one of them alone at the end
+LONGEST = {"verify/test_validate.py": 110, "cli/test_run.py": 80, "studies/test_studies.py": 70,
+           "structures/test_coupled.py": 70, "test_docs_commands.py": 70, "cli/test_interrupt.py": 65,
+           "sim/test_threads.py": 55, "cli/test_render.py": 55, "report/test_browser.py": 50,
+           "design/test_search.py": 40, "test_docs.py": 25, "sim/test_reproducibility.py": 25,
+           "cli/test_mesh_check.py": 25, "test_engine.py": 25, "test_notebooks.py": 20}
+
+
+def pytest_collection_modifyitems(config, items):
+    """The longest files first (a stable sort: each file's tests keep their order)."""
+    def weight(item) -> int:
+        rel = Path(str(item.fspath)).resolve().relative_to(ROOT / "tests").as_posix()
+        return -LONGEST.get(rel, 0)
+
+    items.sort(key=weight)
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -36,6 +36,17 @@ def test_polydisperse_fill_in_clamp_cavities_is_reproducible():
     assert np.array_equal(x1, x2)
 
 
+def test_a_cavity_a_thousand_kilometres_across_is_filled_without_a_huge_cell_grid():
+    # the bad-input fuzzer's case (outer_diameter_m = 1e6: millimetres read as metres): the random addition's
+    # cell grid would have been 1e18 cells of 2 mm; it is capped, and the spheres still clear each other
+    clamp = SectorClamp(inner_diameter_m=0.027, outer_diameter_m=1e6, length_m=0.02, n_cavities=6,
+                        radial_wall_m=0.003, first_angle_deg=0.0)
+    r = np.full(50, 0.001)
+    cav = np.zeros(50, np.int64)
+    x = place(clamp, r, cav, "random", np.random.default_rng(1))
+    _check(clamp, x, r, cav)
+
+
 def test_grid_layout_is_the_floor_tile_monolayer():
     box = Box(size_m=(0.5, 0.138, 0.022))
     r = np.full(100, 0.01)
