@@ -661,7 +661,7 @@ def _points_text(claim: Claim, rows) -> str:
     means = [float(rows[_same(rows[claim.axis], x)][metric].mean()) for x in xs]
     starts = int(rows.groupby(claim.axis).size().min())
     return ", ".join(f"{_fmt(m)}" + (f" ± {se[i]:.2g}" if se is not None else "") + f" at {_fmt(x)}"
-                     for i, (x, m) in enumerate(zip(xs, means))) + f" ({starts} starts)"
+                     for i, (x, m) in enumerate(zip(xs, means))) + f" ({starts} start{'s' if starts != 1 else ''})"
 
 
 def attribute(claim: Claim, verdict: str, peer_result, reading=None) -> str:

@@ -110,3 +110,16 @@ def test_a_case_file_with_a_byte_order_mark_is_read(tmp_path):
     p = tmp_path / "c.toml"
     p.write_bytes(b"\xef\xbb\xbf" + embedded_cases()["floor_tile"].read_bytes())
     assert load_case(p).name == "floor_tile"
+
+
+def test_an_embedded_name_wins_over_a_folder_of_that_name(tmp_path, monkeypatch):
+    # `granudamp run FT --out FT`, then `granudamp run FT` again in the same folder: FT/ is the run's output,
+    # never a case file, so the name is the embedded case (it was "case: FT is a folder, not a TOML file")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "FT").mkdir()
+    (tmp_path / "floor_tile").mkdir()
+    assert load_case("FT").name == "floor_tile"
+    assert load_case("floor_tile").name == "floor_tile"
+    (tmp_path / "no_such_case").mkdir()
+    with pytest.raises(CaseError, match="is a folder, not a TOML file"):
+        load_case("no_such_case")

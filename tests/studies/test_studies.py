@@ -466,3 +466,11 @@ def test_every_stored_seed_study_row_is_still_a_point_of_its_study():
             continue
         keys = {p["key"] for p in studies.load_study(folder.name).points()}
         assert len(stored_keys(rows) & keys) == len(rows), folder.name
+
+
+def test_an_embedded_study_name_wins_over_a_folder_of_that_name(tmp_path, monkeypatch):
+    # `granudamp sweep ring_friction --out ring_friction`, resumed from the same folder: the folder is the
+    # study's results, never a study file (it was "study: ring_friction is a folder, not a TOML file")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ring_friction").mkdir()
+    assert studies.load_study("ring_friction", quick=True).spec.name == "ring_friction"

@@ -134,9 +134,11 @@ def read_case_data(path_or_name: str | Path) -> tuple[dict, Path]:
     p = Path(path_or_name)
     aliases = {_code_of(path): name for name, path in cases.items()}
     key = str(path_or_name)
-    if not p.exists() and key.replace("-", "_") in cases:
+    # a folder is never a case file: an embedded name wins over a folder of that name (a run's --out FT)
+    not_a_file = not p.exists() or p.is_dir()
+    if not_a_file and key.replace("-", "_") in cases:
         key = key.replace("-", "_")   # "cable-ring-damper" names the same case as "cable_ring_damper"
-    if not p.exists() and (key in cases or key.upper() in aliases):
+    if not_a_file and (key in cases or key.upper() in aliases):
         p = cases[key] if key in cases else cases[aliases[key.upper()]]
     if not p.exists():
         raise CaseError(f"case: no file or embedded case named {path_or_name!r} "

@@ -246,7 +246,8 @@ def load_study(path_or_name: str | Path, quick: bool = False) -> Study:
     """
     p = Path(path_or_name)
     studies = embedded_studies()
-    if not p.exists() and str(path_or_name) in studies:
+    # a folder is never a study file: an embedded name wins over a folder of that name (a sweep's --out)
+    if (not p.exists() or p.is_dir()) and str(path_or_name) in studies:
         p = studies[str(path_or_name)]
     if not p.exists():
         raise StudyError(f"study: no file or embedded study named {str(path_or_name)!r} "
