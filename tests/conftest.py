@@ -74,10 +74,14 @@ def pytest_configure(config):
     if cache.is_compiled():
         return
     with tempfile.TemporaryDirectory(prefix="granudamp-compile-") as tmp:
-        subprocess.run([sys.executable, "-m", "granudamp", "run", "cable_ring_damper", "--out", str(Path(tmp) / "c"),
-                        "--quiet", "--no-report", "--set", "structure.duration_s=0.02", "--set",
-                        "structure.window_s=0.01", "--set", "filling.settle_max_s=0.02", "--set",
-                        "filling.settle_min_s=0"], capture_output=True, timeout=1800, check=False)
+        res = subprocess.run([sys.executable, "-m", "granudamp", "run", "cable_ring_damper", "--out",
+                              str(Path(tmp) / "c"), "--quiet", "--no-report", "--set", "structure.duration_s=0.02",
+                              "--set", "structure.window_s=0.01", "--set", "filling.settle_max_s=0.02", "--set",
+                              "filling.settle_min_s=0"], capture_output=True, text=True, timeout=1800)
+    if res.returncode != 0:     # the workers compile for themselves; the tests that run it will fail and say why
+        last = (res.stderr.strip().splitlines() or ["no output"])[-1]
+        config.issue_config_time_warning(pytest.PytestConfigWarning(
+            f"compiling the kernels before the workers failed (exit {res.returncode}): {last}"), stacklevel=2)
 
 
 #: the files that take longest (seconds on CI's 2 cores, measured): the workers take them first, so that
