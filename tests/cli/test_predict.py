@@ -37,7 +37,8 @@ def test_predict_with_a_fixed_apparent_mass_gives_the_exact_response(tmp_path, c
     exact = np.abs(f0 / (k - w * w * (m + M_PRIME) + 1j * w * c + 1j * w * w * M_SECOND))
     assert np.allclose(d["up_m"], exact, rtol=1e-9) and np.allclose(d["down_m"], exact, rtol=1e-9)
     assert np.allclose(d["bare_m"], np.abs(f0 / (k - w * w * m + 1j * w * c)), rtol=1e-9)
-    assert d["jumps_up_hz"] == [] and d["jumps_down_hz"] == [] and d["solve_s"] < 1.0
+    # the solve's time is recorded (its targets are timed by benchmarks/bench_predict.py, never here)
+    assert d["jumps_up_hz"] == [] and d["jumps_down_hz"] == [] and d["solve_s"] > 0.0
     assert (out / "predict.png").stat().st_size > 0
     assert "61 frequencies" in capsys.readouterr().out
     # a rerun replaces granudamp's own files
@@ -133,7 +134,7 @@ def test_predict_a_base_acceleration_and_a_random_base_psd(tmp_path, capsys):
     area = 0.01 * 20 / (n + 1) * ((30 / 20) ** (n + 1) - (25 / 20) ** (n + 1)) + 0.04 * (45 - 30)
     assert r["input_rms_m_s2"] == pytest.approx(9.80665 * math.sqrt(area), rel=1e-5)
     assert r["rms_acceleration_m_s2"] < r["bare_rms_acceleration_m_s2"] and r["iterations"] <= 2
-    assert r["solve_s"] < 5.0 and d["solve_s"] < 1.0
+    assert r["solve_s"] > 0.0 and d["solve_s"] > 0.0       # recorded; timed by benchmarks/bench_predict.py
     assert {"predict.png", "random.png", "report.html"} <= {p.name for p in out.iterdir()}
     html = (out / "report.html").read_text()
     assert "Modes in the band" in html and "Random base acceleration" in html
