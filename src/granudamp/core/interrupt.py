@@ -82,19 +82,30 @@ def immediate(phase: str = ""):
         return
     check(None, phase)
     fired: dict = {}
+    done = threading.Event()
 
     def handler(signum, frame):
-        fired["name"] = signal.Signals(signum).name
+        fired["name"], fired["signum"] = signal.Signals(signum).name, signum
         raise Interrupted(None, fired["name"], phase)
+
+    def again() -> None:
+        if not done.is_set():
+            os.kill(os.getpid(), fired["signum"])
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     old_hook = sys.unraisablehook
 
     def unraisable(info):
-        # ctypes prints the signal's exception it drops with a traceback: the user asked to stop, and the
-        # block ends in Interrupted below; anything else is printed as before
+        # ctypes prints the signal's exception it drops with a traceback: the user asked to stop; the
+        # signal is sent again shortly, to be raised where the interpreter runs outside the callback (the
+        # work may otherwise go on to its end, a minute of compiling), and the block ends in Interrupted
+        # below in any case; anything else is printed as before
         if not isinstance(info.exc_value, Interrupted):
             old_hook(info)
+        elif not done.is_set():
+            timer = threading.Timer(0.2, again)
+            timer.daemon = True
+            timer.start()
 
     sys.unraisablehook = unraisable
     try:
@@ -111,6 +122,7 @@ def immediate(phase: str = ""):
         if fired:        # dropped in a callback and the work went on to its end: the stop still holds
             raise Interrupted(None, fired["name"], phase)
     finally:
+        done.set()
         sys.unraisablehook = old_hook
         for s, h in old.items():
             signal.signal(s, h)
