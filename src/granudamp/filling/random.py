@@ -20,7 +20,7 @@ from ..geometry.containers.base import Container
 from ..geometry.containers.mesh import MeshCavity
 from ..geometry.mesh import MESH_SLOTS, mesh_contacts, mesh_tables
 from ..geometry.primitives import Cavity, wall_contact
-from ..sim.neighbours import build_pairs
+from ..sim.neighbours import build_pairs, grid_dims
 from .errors import FillError
 
 
@@ -91,19 +91,8 @@ def sequential_addition(lo, hi, radii, ptype, pdata, seed, attempts, clearance, 
     rmax = radii.max()
     if nf > 0:
         rmax = max(rmax, fixed_r.max())
-    cell = 2.0 * rmax + clearance
-    dims = np.empty(3, np.int64)
-    while True:
-        total = 1.0
-        for d in range(3):
-            # capped, so that a huge box cannot overflow the cell count
-            dims[d] = max(1, int(min((hi[d] - lo[d]) / cell, 1e6)) + 1)
-            total *= dims[d]
-        # at most ~4 million cells (32 MB): a larger cell only checks more neighbours, the spheres placed
-        # are the same (every candidate is checked against each sphere of the cells it can reach)
-        if total <= 4194304.0:
-            break
-        cell *= 2.0
+    # at most ~4 million cells (32 MB): a larger cell only checks more neighbours, the spheres placed are the same
+    cell, dims = grid_dims(lo, hi, 2.0 * rmax + clearance, 4194304.0, 2.0)
     head = -np.ones(dims[0] * dims[1] * dims[2], np.int64)
     nxt = -np.ones(n + nf, np.int64)
     pos = np.zeros((n + nf, 3))

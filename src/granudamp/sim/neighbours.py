@@ -77,6 +77,33 @@ def bucket_sort(key, nkeys):
 
 
 @njit(cache=True)
+def grid_dims(lo, hi, cell, max_cells, grow):
+    """A cell grid over the box ``lo..hi`` (m) with cells of at least ``cell`` (m) and at most ``max_cells`` cells.
+
+    The cell grows by the factor ``grow`` until the grid has no more than ``max_cells`` cells; each
+    dimension is capped at 1e6 + 1 cells, so that far-flung positions or a huge box cannot overflow the
+    count.  A larger cell only puts more spheres in each cell: a search of the neighbouring cells
+    finds the same pairs.
+
+    Returns
+    -------
+    cell : float
+        The cell's edge, m.
+    dims : ndarray (3,) int64
+        Cells along x, y and z.
+    """
+    dims = np.empty(3, np.int64)
+    while True:
+        total = 1.0
+        for d in range(3):
+            dims[d] = max(1, int(min((hi[d] - lo[d]) / cell, 1e6)) + 1)
+            total *= dims[d]
+        if total <= max_cells:
+            return cell, dims
+        cell *= grow
+
+
+@njit(cache=True)
 def build_pairs(x, radius, cavity, skin, old_start, old_j, old_xi):
     """Build the Verlet list with a cell list and carry tangential history over.
 
@@ -118,17 +145,7 @@ def build_pairs(x, radius, cavity, skin, old_start, old_j, old_xi):
                 lo[d] = x[i, d]
             if x[i, d] > hi[d]:
                 hi[d] = x[i, d]
-    cell = 2.0 * rmax + skin
-    dims = np.empty(3, np.int64)
-    while True:
-        total = 1
-        for d in range(3):
-            # capped, so that far-flung positions cannot overflow the cell count
-            dims[d] = max(1, int(min((hi[d] - lo[d]) / cell, 1e6)) + 1)
-            total *= dims[d]
-        if total <= 8 * n + 64:
-            break
-        cell *= 1.5
+    cell, dims = grid_dims(lo, hi, 2.0 * rmax + skin, 8 * n + 64, 1.5)
     ncell = dims[0] * dims[1] * dims[2]
     cid = np.empty(n, np.int64)
     for i in range(n):
