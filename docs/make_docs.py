@@ -491,6 +491,77 @@ def table_harmonic_check() -> str:
     return "\n".join(out)
 
 
+def _pm_mm(p: dict) -> str:
+    """A coupled point's DEM amplitude in mm, ± its SE where there are several seeds."""
+    return _pm(1e3 * p["dem_m"], None if p["dem_se_m"] is None else 1e3 * p["dem_se_m"])
+
+
+def table_shaker_002() -> str:
+    """[seed002]'s shaker test: each damper's peak by harmonic balance, and the coupled check, from shaker.json."""
+    f = DATA / "shaker_002" / "shaker.json"
+    if not f.is_file():
+        return "No map stored yet (`python3 benchmarks/shaker_002.py map`)."
+    d = json.loads(f.read_text())
+    g, grid = d["base_acceleration_m_s2"], d["map_grid"]
+    out = [f"`python3 benchmarks/shaker_002.py compare` gives it from the maps stored in docs/data/shaker_002/: "
+           f"the pipe's steady response at 1 g base acceleration, {d['band_hz'][0]:g}-{d['band_hz'][1]:g} Hz, by "
+           f"harmonic balance on each damper's map ({len(grid['amplitudes_m'])} amplitudes "
+           f"{grid['amplitudes_m'][0]:g}-{grid['amplitudes_m'][-1]:g} m x {len(grid['frequencies_hz'])} frequencies, "
+           f"{grid['seeds']} seeds, {grid['counted_cycles']} counted cycles a point after 2 warm-up cycles, "
+           f"{grid['warmup_cycles']} from {1e6 * grid['warmup_from_amplitude_m']:g} µm up). Peak: the attachment's "
+           "largest "
+           "acceleration on the way up the band, as the test sweeps (the branch followed from 300 Hz, with its "
+           "jumps); M'' ± 2 SE: the same with every M'' of the map moved by 2 standard errors (where the response "
+           "folds, the jump and the peak move with it); the way down beside it.", "",
+           "| spheres | clamp | fill rate | particles (g) | peak, up (g) | M'' ± 2 SE (g) | at (Hz) | amplitude (mm) | "
+           "jumps up (Hz) | peak, down (g, Hz) | empty clamp (g, Hz) |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in sorted(d["dampers"], key=lambda r: (r["particles.radius_m"], -r["container.n_cavities"],
+                                                   r["filling.fill_rate"])):
+        clamp = {6: "multi unit (6 cavities)", 2: "single unit (2 cavities)"}.get(r["container.n_cavities"])
+        head = (f"| {2e3 * r['particles.radius_m']:g} mm | {clamp} | {100 * r['filling.fill_rate']:g} % | "
+                f"{1e3 * r['particle_mass_kg']:.3g} |")
+        if "failure" in r:
+            out.append(f"{head} – | | | | | | {r['failure']} |")
+            continue
+        edge = " (band edge)" if r["peak_at_band_edge"] else ""
+        jumps = ", ".join(f"{j:.4g}" for j in r["jumps_up_hz"]) or "none"
+        spread = (f"{r['peak_2se_m_s2'][0] / g:.3g}-{r['peak_2se_m_s2'][1] / g:.3g}" if r["peak_2se_m_s2"] else
+                  "– (one run a point)" if max(r["runs_per_point"]) < 2 else "– (a moved map leaves its amplitudes)")
+        out.append(f"{head} {r['peak_acceleration_m_s2'] / g:.3g} | {spread} | {r['peak_frequency_hz']:.4g}{edge} | "
+                   f"{1e3 * r['peak_amplitude_m']:.3g} | {jumps} | {r['peak_down_m_s2'] / g:.3g}, "
+                   f"{r['peak_down_frequency_hz']:.4g} | {r['bare_peak_acceleration_m_s2'] / g:.3g}, "
+                   f"{r['bare_peak_frequency_hz']:.4g} |")
+    if d.get("coupled"):
+        out += ["", "Checked against the two-way coupled pipe carrying the same damper (each frequency from rest; DEM: "
+                "the attachment's steady amplitude over the run's last quarter, mean ± SE over the seeds; drift: its "
+                "last quarter against the one before):", "",
+                "| spheres | clamp | fill rate | Hz | DEM (mm) ± SE | predicted (mm) | error | drift |",
+                "|---|---|---|---|---|---|---|---|"]
+        for c in d["coupled"]:
+            for p in c["points"]:
+                both = (f" (branches {1e3 * p['predicted_up_m']:.3g} up, {1e3 * p['predicted_down_m']:.3g} down)"
+                        if p.get("two_branches") else "")
+                pred = (f"{1e3 * p['predicted_m']:.4g}{both} | {100 * p['error']:+.1f} %"
+                        if "error" in p else f"– | {p.get('failure', 'outside the band')}")
+                out.append(f"| {2e3 * c['particles.radius_m']:g} mm | {c['container.n_cavities']} cavities | "
+                           f"{100 * c['filling.fill_rate']:g} % | {p['frequency_hz']:g} | "
+                           f"{_pm_mm(p)} | {pred} | {100 * p['max_drift']:.1f} % |")
+    w = d.get("warmup2")
+    if w:
+        dm = w["damper"]
+        out += ["", f"The same check on the first map of {2e3 * dm['particles.radius_m']:g} mm spheres at "
+                f"{100 * dm['filling.fill_rate']:g} % ({dm['container.n_cavities']} cavities), measured with 2 "
+                f"warm-up cycles at every amplitude (the peak on the way up on it: "
+                f"{w['peak']['peak_acceleration_m_s2'] / g:.3g} g at {w['peak']['peak_frequency_hz']:.4g} Hz):", "",
+                "| Hz | DEM (mm) ± SE | predicted (mm) | error |", "|---|---|---|---|"]
+        for c in w["coupled"]:
+            for p in c["points"]:
+                pred = f"{1e3 * p['predicted_m']:.4g} | {100 * p['error']:+.1f} %" if "error" in p else "– | –"
+                out.append(f"| {p['frequency_hz']:g} | {_pm_mm(p)} | {pred} |")
+    return "\n".join(out)
+
+
 def table_bench_threads() -> str:
     """Scaling with the bed size, 1 and 2 threads, LIGGGHTS on 1 and 2 processes, from docs/data/bench_threads.json."""
     d = json.loads((DATA / "bench_threads.json").read_text())
@@ -619,6 +690,7 @@ TABLES = {"bench_speed": table_bench_speed, "reproducibility": table_reproducibi
           "summary_coupled_keys": table_summary_coupled_keys, "row_keys": table_row_keys,
           "spm_row_keys": table_spm_row_keys, "soften": table_soften,
           "harmonic_check": table_harmonic_check,
+          "shaker_002": table_shaker_002,
           **_folder_tables("optimize_cable"), **_folder_tables("optimize_cable_mass")}
 MARK = re.compile(r"(<!-- table:(?P<name>[a-z0-9_]+) -->\n)(?P<body>.*?)(<!-- /table:(?P=name) -->)", re.S)
 

@@ -108,6 +108,12 @@ E_PP = "contact.particle_particle.restitution"
 MU_PP = "contact.particle_particle.friction"
 ABOVE_1HZ = (HZ, [2.0, 5.0, 10.0, 20.0])
 PP_FILLS = (FILL, [0.2, 0.6, 0.8])
+RADIUS, UNITS, SHAKER_PEAK = "particles.radius_m", "container.n_cavities", "peak_acceleration_g"
+SHAKER_UNITS = ("at 85 % the multi unit's response jumps to the branch where the bed flies at 434 Hz on the way up "
+                "(19.9 g); the single unit stays on the branch where it lifts off (5.05 g). The single unit holds 16 % "
+                "more spheres at the same fill rate (no inner walls). At 60 % the multi unit is 3 % better, inside "
+                "the maps' 2 SE. The harmonic balance gives the jump; the coupled DEM, from rest, cannot follow a "
+                "sweep (docs/coupling.md)")
 
 CLAIMS = [
     # [thesis] ch. 2: the ring damper alone (Table 2.3), efficiency η = energy per cycle / peak kinetic energy
@@ -217,6 +223,17 @@ CLAIMS = [
           "75-97 %", FILL, E, "argmax", (0.75, 0.97), at=("particles.radius_m", 0.001)),
     Claim("aircraft_fill_rate_size", "[seed002] Fig. 6", "at A = 1 mm the optimal fill rate of 3 mm spheres is "
           "90-100 %", FILL, E, "argmax", (0.9, 1.0), at=("particles.radius_m", 0.0015)),
+    # [seed002]'s shaker test (Fig. 9): the pipe's peak acceleration over the sweep, from the clamp's maps by harmonic
+    # balance (benchmarks/shaker_002.py); the test's optimum is the least peak acceleration
+    *(Claim("shaker_002", "[seed002] Fig. 9", f"in the shaker test the best fill rate of {d} mm spheres is {best} % "
+            "(single and multi unit)", FILL, SHAKER_PEAK, "argmin", best / 100, at=(RADIUS, d / 2e3),
+            by=(UNITS, [2, 6])) for d, best in ((1, 94.9), (2, 94.9), (3, 97.9))),
+    Claim("shaker_002", "[seed002] Fig. 9", "1 and 2 mm spheres reduce the vibration more than 3 mm (the least peak "
+          "over the fill rates)", RADIUS, "best_peak_acceleration_g", "argmax", 0.0015, by=(UNITS, [2, 6])),
+    *(Claim("shaker_002", "[seed002] Fig. 9", f"{d} mm spheres: the multi unit reduces the vibration more than the "
+            "single unit away from the optimal fill rate (60 and 85 %)", FILL, "multi_over_single_peak", "below",
+            1.0, at=(RADIUS, d / 2e3), where=(FILL, 0.6, 0.85), reason=SHAKER_UNITS if d == 3 else "")
+      for d in (1, 2, 3)),
     # [seed004]: the shaft damper, Table 4 (the trend of the total energy consumed, TEC)
     Claim("shaft_rotation", "[seed004] Table 4", "the damping peaks at 90 rpm", "motion.rotation_rpm", E, "argmax",
           90.0, reason="the seed's mechanism, spheres held to the wall by the centrifugal force, sets in near "
@@ -326,8 +343,23 @@ def _power(ok):
     return ok.assign(power_W=ok["energy_per_cycle_J"] * ok[HZ])
 
 
+def _best_peak(ok):
+    """Per sphere size and clamp, the least peak acceleration over the fill rates ([seed002] Fig. 9)."""
+    best = ok.loc[ok.groupby([RADIUS, UNITS])[SHAKER_PEAK].idxmin()]
+    return best.assign(best_peak_acceleration_g=best[SHAKER_PEAK])
+
+
+def _multi_over_single(ok):
+    """Per fill rate, the multi unit's peak acceleration over the single unit's (below 1: the multi unit is better)."""
+    p = ok.pivot_table(index=FILL, columns=UNITS, values=SHAKER_PEAK)
+    if 6 not in p or 2 not in p:
+        return ok.iloc[0:0]
+    return (p[6] / p[2]).dropna().rename("multi_over_single_peak").reset_index()
+
+
 #: Metrics derived from a study's rows (one row per value of the claim's axis).
-DERIVED = {"optimal_fill_rate": _optimal_fill_rate, "optimal_count": _optimal_count, "power_W": _power}
+DERIVED = {"optimal_fill_rate": _optimal_fill_rate, "optimal_count": _optimal_count, "power_W": _power,
+           "best_peak_acceleration_g": _best_peak, "multi_over_single_peak": _multi_over_single}
 
 
 def _change_text(lo: float, hi: float) -> str:
@@ -346,12 +378,15 @@ def study_design(meta) -> list[dict] | None:
     """The parameter combinations of a stored study's grid (axis key -> value), or None when unknown.
 
     Read from the study it names (``source`` in ``study.json``: an embedded name or a
-    TOML path); None when that cannot be loaded, and then a claim is judged only on
+    TOML path), or from its ``design`` where the rows come from no study (the shaker test's,
+    solved on maps); None when that cannot be loaded, and then a claim is judged only on
     a complete study.
     """
     from granudamp.core.errors import CaseError
     from granudamp.studies import load_study
 
+    if meta and meta.get("design"):     # rows not made by a sweep (the shaker test's, from its maps): the grid stored
+        return [dict(p) for p in meta["design"]]
     if not meta or not meta.get("source"):
         return None
     try:

@@ -100,6 +100,35 @@ def test_a_claim_is_judged_when_the_points_it_reads_are_stored():
     assert ms.study_design({"source": "no_such_study", "n_points": 3}) is None
 
 
+def test_the_shaker_tests_claims_are_judged_on_the_sizes_solved():
+    """[seed002]'s shaker test: rows from no sweep, their grid in study.json; the claims read only their size."""
+    import pandas as pd
+
+    ms = _make_studies()
+    r, u, f = "particles.radius_m", "container.n_cavities", "filling.fill_rate"
+    design = [{r: rad, u: units, f: fill} for rad in (0.0005, 0.001, 0.0015) for units in (6, 2)
+              for fill in (0.6, 0.85, 0.95, 1.0)]
+    meta = {"source": None, "design": design, "n_points": 24}
+    assert ms.study_design(meta) == design
+    # 3 mm only: best at 100 % in both clamps; the multi unit 20 % lower at 60 and 85 %
+    peak = {(6, 0.6): 40.0, (6, 0.85): 36.0, (6, 0.95): 34.0, (6, 1.0): 33.0,
+            (2, 0.6): 50.0, (2, 0.85): 45.0, (2, 0.95): 35.0, (2, 1.0): 33.5}
+    df = pd.DataFrame([{"index": i, "status": "ok", **p, "peak_acceleration_g": peak[(p[u], p[f])]}
+                       for i, p in enumerate(design) if p[r] == 0.0015])
+    claims = {c.shows: c for c in ms.CLAIMS if c.study == "shaker_002"}
+    verdict = {shows: ms.judge(c, df, meta, ms.study_design(meta)) for shows, c in claims.items()}
+    three = [s for s in claims if s.startswith("in the shaker test the best fill rate of 3 mm")][0]
+    assert verdict[three][0] == "agree"                   # 97.9 %: the nearest fill rate, 100 %, is the least
+    multi = [s for s in claims if s.startswith("3 mm spheres: the multi unit")][0]
+    assert verdict[multi] == ("agree", "0.8 at 0.6, 0.8 at 0.85")
+    for s in claims:
+        if "3 mm" not in s or s.startswith("1 and 2 mm"):
+            assert verdict[s][0] == "untested", s           # 1 and 2 mm not solved
+    worse = df.assign(peak_acceleration_g=[p * (1.3 if (c == 6 and x == 0.6) else 1.0) for p, c, x in
+                                           zip(df["peak_acceleration_g"], df[u], df[f])])
+    assert ms.judge(claims[multi], worse, meta, design)[0] == "differ"      # 52 > 50 g at 60 %
+
+
 def test_progress_scales_the_planner_by_the_pace_of_the_stored_points(tmp_path):
     import json
 
@@ -279,23 +308,51 @@ def test_make_studies_page_is_up_to_date():
 
 def test_the_harmonic_balance_check_is_what_its_stored_maps_and_rows_give():
     """docs/data/harmonic_check/check.json (the table of docs/coupling.md) is recomputed from the stored data."""
-    import importlib.util
     import json
-    import math
 
-    spec = importlib.util.spec_from_file_location("harmonic_check", ROOT / "benchmarks" / "harmonic_check.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = _benchmark("harmonic_check")
     stored = json.loads((ROOT / "docs" / "data" / "harmonic_check" / "check.json").read_text())
     assert stored["checks"], "no check stored"
     fresh = mod.compare()
+    assert _same_json(stored, json.loads(json.dumps(fresh)))
 
-    def same(a, b):
-        if isinstance(a, dict):
-            return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
-        if isinstance(a, list):
-            return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
-        if isinstance(a, float):      # the solver's last bits may differ between CPUs
-            return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15) or (math.isnan(a) and math.isnan(b))
-        return a == b
-    assert same(stored, json.loads(json.dumps(fresh)))
+
+def _benchmark(name: str):
+    """The module benchmarks/<name>.py."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _same_json(a, b) -> bool:
+    """Equal JSON data, floats to 1e-9 (the solver's last bits may differ between CPUs)."""
+    import math
+
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same_json(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(_same_json(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-15) or (math.isnan(a) and math.isnan(b))
+    return a == b
+
+
+def test_the_shaker_test_is_what_its_stored_maps_give():
+    """docs/data/shaker_002/shaker.json and the scoreboard's rows of [seed002]'s shaker test, from the stored maps."""
+    import json
+
+    import pandas as pd
+
+    mod = _benchmark("shaker_002")
+    stored = json.loads((ROOT / "docs" / "data" / "shaker_002" / "shaker.json").read_text())
+    assert stored["dampers"], "no damper stored"
+    fresh = json.loads(json.dumps(mod.compare()))
+    assert _same_json(stored, fresh)
+    rows, meta = mod.scoreboard_rows(fresh["dampers"])
+    folder = ROOT / "docs" / "data" / "studies" / "shaker_002"
+    assert json.loads((folder / "study.json").read_text()) == json.loads(json.dumps(meta))
+    kept = pd.read_parquet(folder / "rows" / "predicted.parquet")
+    pd.testing.assert_frame_equal(kept, rows, check_exact=False, rtol=1e-9)

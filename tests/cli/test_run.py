@@ -256,7 +256,10 @@ def test_dry_run_builds_without_pouring(monkeypatch, capsys, tmp_path):
 
     def no_pour(*a, **k):
         raise AssertionError("--dry-run poured")
-    monkeypatch.setattr(build_module, "pour", no_pour)
+    from granudamp.filling import poured
+
+    monkeypatch.setattr(build_module, "pour_cached", no_pour)    # neither a pour nor a cached bed
+    monkeypatch.setattr(poured, "pour", no_pour)
     monkeypatch.setattr(build_module, "poured_capacity", no_pour)
     base = ["run", "FT", "--dry-run", "--out", str(tmp_path / "o"), "--set", "filling.layout='poured'"]
     assert main(base) == 0, capsys.readouterr().err

@@ -78,3 +78,64 @@ def test_split_by_capacity():
     assert split_by_capacity(10, [5, 5]) == [5, 5]
     assert split_by_capacity(7, [10, 4]) == [5, 2]
     assert sum(split_by_capacity(999, [301, 305, 290, 299])) == 999
+
+
+def test_a_bed_is_poured_once_and_read_back_to_the_bit(tmp_path, monkeypatch):
+    import granudamp.filling.poured as poured
+
+    monkeypatch.setenv("GRANUDAMP_CACHE_DIR", str(tmp_path))
+    first = build(_case(fill_rate=0.3, seed=4))
+    beds = sorted((tmp_path / "beds").glob("*.npz"))
+    assert len(beds) == 1
+    calls = []
+    real = poured.pour
+    monkeypatch.setattr(poured, "pour", lambda *a, **k: calls.append(1) or real(*a, **k))
+    again = build(_case(fill_rate=0.3, seed=4))
+    assert calls == [] and np.array_equal(again.positions_m, first.positions_m)
+    assert again.positions_m.tobytes() == first.positions_m.tobytes()
+    other = build(_case(fill_rate=0.3, seed=5))              # another seed: another bed, poured and kept
+    assert calls == [1] and len(list((tmp_path / "beds").glob("*.npz"))) == 2
+    assert not np.array_equal(other.positions_m, first.positions_m)
+    beds[0].write_bytes(b"not a bed")                        # a damaged file is poured afresh, to the same bed
+    mended = build(_case(fill_rate=0.3, seed=4))
+    assert calls == [1, 1] and mended.positions_m.tobytes() == first.positions_m.tobytes()
+    beds[0].write_bytes(beds[0].read_bytes()[:200])          # so is a truncated one
+    assert build(_case(fill_rate=0.3, seed=4)).positions_m.tobytes() == first.positions_m.tobytes()
+    assert calls == [1, 1, 1]
+    monkeypatch.setattr(poured, "MAX_BEDS", 1)               # the cache keeps the beds last used
+    build(_case(fill_rate=0.3, seed=6))
+    assert len(list((tmp_path / "beds").glob("*.npz"))) == 1 and calls == [1, 1, 1, 1]
+    build(_case(fill_rate=0.3, seed=6))                      # the one kept is the newest
+    assert calls == [1, 1, 1, 1]
+
+
+def test_the_bed_key_follows_what_the_pour_reads(tmp_path, monkeypatch):
+    from dataclasses import replace
+
+    from granudamp.filling.poured import bed_key
+
+    monkeypatch.setenv("GRANUDAMP_CACHE_DIR", str(tmp_path))
+    model = build(_case(fill_rate=0.3)).model
+    supply = {0: np.full(20, 0.005)}
+    key = bed_key(model, supply, 2500.0, 1)
+    assert bed_key(replace(model, motion=None), supply, 2500.0, 1) == key       # the motion is not poured
+    assert bed_key(model, supply, 2500.0, 2) != key
+    assert bed_key(model, {0: np.full(21, 0.005)}, 2500.0, 1) != key
+    assert bed_key(model, supply, 2600.0, 1) != key
+    assert bed_key(replace(model, dt_s=model.dt_s * 1.01), supply, 2500.0, 1) != key
+    assert bed_key(replace(model, pp_par=model.pp_par * 1.01), supply, 2500.0, 1) != key
+
+
+def test_the_bed_does_not_depend_on_the_motion(tmp_path, monkeypatch):
+    # the run's step is lowered to whole steps per output sample, so it moves with the frequency; the pour's must
+    # not: a map over frequencies at one fill rate pours one bed (a capacity found at one frequency once fell a
+    # sphere short of a 95 % fill poured at another)
+    monkeypatch.setenv("GRANUDAMP_CACHE_DIR", str(tmp_path))
+    data = _case(fill_rate=0.4).model_dump(mode="json", exclude_none=True)
+    runs = []
+    for f in (10.0, 13.7):
+        data["motion"]["frequency_hz"] = f
+        runs.append(build(validate_case(data, ".")))
+    assert runs[0].model.dt_s != runs[1].model.dt_s
+    assert runs[0].positions_m.tobytes() == runs[1].positions_m.tobytes()
+    assert len(list((tmp_path / "beds").glob("*.npz"))) == 1

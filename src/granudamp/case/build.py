@@ -23,7 +23,7 @@ from ..core.errors import CaseError
 from ..core.fpmath import portable_setup, setup_cube
 from ..filling import FillError, place
 from ..filling.from_file import read_positions
-from ..filling.poured import CAPACITY_SEED, pour, poured_capacity, split_by_capacity
+from ..filling.poured import CAPACITY_SEED, pour_cached, poured_capacity, split_by_capacity
 from ..geometry.containers.base import Container
 from ..geometry.primitives import check_wall_types
 from ..physics.contact import kernel_law
@@ -192,6 +192,13 @@ def _build(case: Case, on_batch=None, pour_bed: bool = True) -> Built | None:
                            skin, motion, mesh=container.mesh_tables(rmax if rmax is not None else rmin, skin),
                            pw_regions=pw_regions, portable=sim.portable), step
 
+    def pour_template(rmin: float) -> DamperModel:
+        """The model a pour runs: its step the material's (``dt_fraction`` of the stability estimate, or ``dt_s``),
+        not lowered to whole steps per sample, so that a bed and a capacity do not depend on the motion."""
+        model, step = template(rmin)
+        target = sim.dt_s if sim.dt_s is not None else sim.dt_fraction * step.stable_s
+        return dataclasses.replace(model, dt_s=float(target))
+
     poured = case.filling.layout == "poured"
     capacity = None
     if poured and not pour_bed:   # check_build: the sizes, unless the count needs the poured capacity
@@ -204,7 +211,7 @@ def _build(case: Case, on_batch=None, pour_bed: bool = True) -> Built | None:
         return None
     if poured and case.particles.radius_m is not None:
         r0 = case.particles.radius_m
-        capacity = poured_capacity(template(r0)[0], container, chosen, r0, rho,
+        capacity = poured_capacity(pour_template(r0), container, chosen, r0, rho,
                                    _capacity_definition(case), on_batch)
     radii = _radii(case, volume, rng, capacity)
     n = radii.size
@@ -219,7 +226,7 @@ def _build(case: Case, on_batch=None, pour_bed: bool = True) -> Built | None:
                [int(x) for x in np.bincount(np.arange(n) % len(chosen), minlength=len(chosen))])
         cavity_of = np.repeat(np.asarray(chosen, np.int64), per)
         supply = {k: radii[cavity_of == k] for k in chosen}
-        bed = pour(template(float(radii.min()))[0], container, supply, rho, case.filling.seed, on_batch)
+        bed, _ = pour_cached(pour_template(float(radii.min())), container, supply, rho, case.filling.seed, on_batch)
         short = {k: supply[k].size - bed.per_cavity[k] for k in chosen if bed.per_cavity[k] < supply[k].size}
         if short:
             got = sum(bed.per_cavity.values())

@@ -28,15 +28,27 @@ the count per cavity in a small JSON file under the user's cache folder
 ``~/.cache/granudamp``), keyed by a hash of the container, the sphere
 definition, the contact law, gravity, the time step and this algorithm's
 version, and written atomically.
+
+:func:`pour_cached` keeps each poured bed there too (``beds/<key>.npz``, its
+centres, radii and cavities), keyed by a hash of every array and scalar of
+the model the pour runs (walls, contact tables, gravity, time step, skin),
+the radii poured, the density, the seed, this algorithm's version and
+granudamp's source (:func:`granudamp.core.machine.source_hash`).  A study
+whose points differ only in the motion (an apparent-mass map, a frequency
+sweep) pours each of its beds once; a bed read back is the same to the bit as
+the pour that wrote it, so the runs are unchanged.
 """
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import hashlib
 import json
 import math
 import os
 import tempfile
+import zipfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -64,8 +76,11 @@ SETTLE_TOLERANCE = 1e-3
 #: The seed of the capacity pour: the default ``filling.seed``, so that a default-seeded pour of any
 #: count up to the capacity repeats its batches.
 CAPACITY_SEED = 1
-#: Bump when the algorithm changes: old cached capacities are then recomputed.
-ALGORITHM_VERSION = 1
+#: Poured beds kept in the cache (``beds/``): those last used.
+MAX_BEDS = 300
+#: Bump when the algorithm changes: old cached capacities are then recomputed.  2: the pour's step is the
+#: material's, not the run's (which is lowered to whole steps per output sample, and so moved with the frequency).
+ALGORITHM_VERSION = 2
 
 
 @dataclass
@@ -275,6 +290,95 @@ def poured_capacity(template: DamperModel, container: Container, cavities: list[
     except OSError:
         pass  # a read-only cache folder: the capacity is recomputed next time (it is the same number)
     return {**data, "cached": False}
+
+
+def bed_key(template: DamperModel, supply: dict, density_kg_m3: float, seed: int) -> str:
+    """Hash (16 hex digits) of everything :func:`pour` reads: the model but its motion and structure, the supply."""
+    from ..core.machine import source_hash
+
+    h = hashlib.sha256()
+
+    def add(name: str, value) -> None:
+        h.update(name.encode())
+        if isinstance(value, np.ndarray):
+            a = np.ascontiguousarray(value)
+            h.update(f"{a.dtype.str}{a.shape}".encode())
+            h.update(a.tobytes())
+        elif dataclasses.is_dataclass(value):
+            for f in dataclasses.fields(value):
+                add(f"{name}.{f.name}", getattr(value, f.name))
+        elif isinstance(value, (list, tuple)):
+            for i, v in enumerate(value):
+                add(f"{name}[{i}]", v)
+        else:
+            h.update(repr(value).encode())
+
+    for f in dataclasses.fields(template):
+        if f.name not in ("motion", "structure", "radius_m", "mass_kg", "inertia_kg_m2", "cavity"):
+            add(f.name, getattr(template, f.name))
+    for k in sorted(supply):
+        add(f"supply[{k}]", np.asarray(supply[k], float))
+    add("density", float(density_kg_m3))
+    add("seed", int(seed))
+    add("algorithm", ALGORITHM_VERSION)
+    add("source", source_hash())
+    return h.hexdigest()[:16]
+
+
+def pour_cached(template: DamperModel, container: Container, supply: dict, density_kg_m3: float,
+                seed: int, on_batch=None) -> tuple[Poured, bool]:
+    """:func:`pour`, read from the bed cache where the same pour was made before; (bed, whether it was cached).
+
+    The bed is written atomically after a pour (a read-only cache folder only
+    means the next run pours again); a cache file that cannot be read, or was
+    written for another key, is poured afresh.
+    """
+    key = bed_key(template, supply, density_kg_m3, seed)
+    path = cache_dir() / "beds" / f"{key}.npz"
+    bed = _read_bed(path, key)
+    if bed is not None:
+        with contextlib.suppress(OSError):
+            os.utime(path)          # used now: pruning keeps the beds last used
+        return bed, True
+    bed = pour(template, container, supply, density_kg_m3, seed, on_batch)
+    cavities = sorted(bed.per_cavity)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{key}.", suffix=".npz", dir=path.parent)
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, key=np.array(key), positions_m=bed.positions_m, radius_m=bed.radius_m,
+                     cavity=bed.cavity, cavities=np.array(cavities, np.int64),
+                     per_cavity=np.array([bed.per_cavity[k] for k in cavities], np.int64),
+                     full=np.array([bed.full.get(k, False) for k in cavities], bool),
+                     batches=np.array(bed.batches), settle_s=np.array(bed.settle_s))
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)      # atomic: a reader sees no file or the whole bed
+        _prune_beds(path.parent)
+    except OSError:
+        pass  # a read-only cache folder: the bed is poured again next time (it is the same bed)
+    return bed, False
+
+
+def _read_bed(path: Path, key: str) -> Poured | None:
+    """The bed cached at ``path`` for ``key``, or None (no file, another key, or a file that cannot be read)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            if str(z["key"]) != key:
+                return None
+            per = {int(k): int(v) for k, v in zip(z["cavities"], z["per_cavity"])}
+            full = {int(k): bool(v) for k, v in zip(z["cavities"], z["full"])}
+            return Poured(z["positions_m"].copy(), z["radius_m"].copy(), z["cavity"].copy(), per, full,
+                          int(z["batches"]), float(z["settle_s"]))
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None
+
+
+def _prune_beds(folder: Path) -> None:
+    """Keep the ``MAX_BEDS`` beds last used (a bed read back is touched); older ones are removed."""
+    beds = sorted((p for p in folder.glob("*.npz") if not p.name.startswith(".")),   # not a writer's temporary
+                  key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in beds[MAX_BEDS:]:
+        old.unlink(missing_ok=True)
 
 
 def split_by_capacity(n: int, per_cavity: list[int]) -> list[int]:
