@@ -228,9 +228,10 @@ def coupled_check(maps: dict, only: tuple | None = None) -> list[dict]:
                    "max_drift": float(h["steady_amplitude_drift"].abs().max())}
             if table is not None and BAND_HZ[0] <= f <= BAND_HZ[1]:
                 try:
+                    # a one-frequency sweep starts from rest on the balance's smallest root each way: the
+                    # amplitude a run from rest, as the coupled runs are, starts out to
                     d = predict(_case(r, units, fill), table, (float(f), float(f) + 1e-6), 2).data
                     pred = [d["up_m"][0], d["down_m"][0]]
-                    # where the balance has two branches, a run from rest lands on one: judged on the nearer
                     near = min(pred, key=lambda x: abs(math.log(x / mean)))
                     row.update(predicted_up_m=pred[0], predicted_down_m=pred[1], predicted_m=near,
                                two_branches=bool(abs(math.log(pred[0] / pred[1])) > 0.05),

@@ -534,8 +534,9 @@ def table_shaker_002() -> str:
                    f"{r['bare_peak_frequency_hz']:.4g} |")
     if d.get("coupled"):
         out += ["", "Checked against the two-way coupled pipe carrying the same damper (each frequency from rest; DEM: "
-                "the attachment's steady amplitude over the run's last quarter, mean ± SE over the seeds; drift: its "
-                "last quarter against the one before):", "",
+                "the attachment's steady amplitude over the run's last quarter, mean ± SE over the seeds; predicted: "
+                "the balance's smallest steady amplitude at that frequency, the branch a run from rest starts on; "
+                "drift: the last quarter against the one before):", "",
                 "| spheres | clamp | fill rate | Hz | DEM (mm) ± SE | predicted (mm) | error | drift |",
                 "|---|---|---|---|---|---|---|---|"]
         for c in d["coupled"]:
