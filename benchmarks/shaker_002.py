@@ -162,8 +162,9 @@ def peak_of(radius_m: float, units: int, fill: float, table) -> dict:
     """
     from granudamp.studies.predict import PredictError, predict
 
+    case = _case(radius_m, units, fill)
     try:
-        d = predict(_case(radius_m, units, fill), table, BAND_HZ, STEPS).data
+        d = predict(case, table, BAND_HZ, STEPS).data
     except PredictError as exc:
         return {"failure": str(exc)}
     f = np.asarray(d["frequency_hz"])
@@ -176,7 +177,7 @@ def peak_of(radius_m: float, units: int, fill: float, table) -> dict:
     for sign in (-2.0, 2.0) if table["m_second_se_kg"].notna().any() else ():
         moved = table.assign(m_second_kg=table["m_second_kg"] + sign * table["m_second_se_kg"].fillna(0.0))
         try:
-            dm = predict(_case(radius_m, units, fill), moved, BAND_HZ, STEPS).data
+            dm = predict(case, moved, BAND_HZ, STEPS).data
             spread.append(float(np.nanmax(w2 * np.asarray(dm["up_m"], float))))
         except PredictError:      # the moved map has no steady answer somewhere in the band: no range then
             spread = []
@@ -218,6 +219,7 @@ def coupled_check(maps: dict, only: tuple | None = None) -> list[dict]:
         if only is not None and key != only:
             continue
         table = maps.get(key)
+        case = _case(r, units, fill)
         per = []
         for f, h in g.groupby("load.frequency_hz"):
             v = h["steady_amplitude_m"].to_numpy(float)
@@ -230,7 +232,7 @@ def coupled_check(maps: dict, only: tuple | None = None) -> list[dict]:
                 try:
                     # a one-frequency sweep starts from rest on the balance's smallest root each way: the
                     # amplitude a run from rest, as the coupled runs are, starts out to
-                    d = predict(_case(r, units, fill), table, (float(f), float(f) + 1e-6), 2).data
+                    d = predict(case, table, (float(f), float(f) + 1e-6), 2).data
                     pred = [d["up_m"][0], d["down_m"][0]]
                     near = min(pred, key=lambda x: abs(math.log(x / mean)))
                     row.update(predicted_up_m=pred[0], predicted_down_m=pred[1], predicted_m=near,
